@@ -1,0 +1,44 @@
+# The two commands of the README: `make reproduce` (the main job) and `make test`.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export HF_HUB_OFFLINE ?= 1
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: help venv test test-fast reproduce benchmark lint clean
+
+help:
+	@echo "make test       - run the test suite (creates .venv on first use)"
+	@echo "make reproduce  - the main job (for now: scripted wiping episodes and their metrics)"
+	@echo "make benchmark  - physics speed figures"
+	@echo "make lint       - ruff"
+
+$(STAMP): pyproject.toml
+	@set -e; if [ ! -x $(PY) ]; then \
+	  PYBIN=$$(scripts/find_python.sh); echo "creating $(VENV) with $$PYBIN"; \
+	  $$PYBIN -m venv $(VENV); fi
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[test]"
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+reproduce: $(STAMP)
+	$(PY) -m gym_adaptive_wiping.scripted --all-surfaces
+
+benchmark: $(STAMP)
+	$(PY) benchmarks/env_speed.py
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
+clean:
+	rm -rf $(VENV) outputs .pytest_cache

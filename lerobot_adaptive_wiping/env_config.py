@@ -1,0 +1,98 @@
+"""The ``adaptive_wiping`` LeRobot env type: ``lerobot-eval --env.type=adaptive_wiping``."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import gym_adaptive_wiping  # noqa: F401  (registers the gym ids, also in vector-env worker processes)
+from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.envs.configs import EnvConfig
+from lerobot.utils.constants import ACTION, OBS_STATE
+
+from gym_adaptive_wiping import REGISTERED_TASKS, get_sponge, get_surface
+from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES
+
+OBS_FORCE_TORQUE = "observation.force_torque"
+OBS_EXPLORATION = "observation.exploration"
+
+
+def _parse_spec(value: str, what: str):
+    """A name, or a JSON object of parameters (so custom sponges/surfaces work from the CLI)."""
+    text = value.strip()
+    if text.startswith("{"):
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"env.{what}: invalid JSON parameters {value!r}: {exc}") from exc
+    return text
+
+
+@EnvConfig.register_subclass("adaptive_wiping")
+@dataclass
+class AdaptiveWipingEnvConfig(EnvConfig):
+    """UR5e sponge wiping in MuJoCo (see ``gym_adaptive_wiping.WipingEnv`` for the full documentation).
+
+    Attributes:
+        task: a registered id under ``gym_adaptive_wiping/`` (e.g. ``Wipe-v0``, ``WipeWall-v0``).
+        fps: control rate in Hz (LeRobot requires an integer); 500 / fps must be a multiple of 5.
+        sponge: a sponge name (``normal``, ``s1f1`` ... ``s3f3``), ``random``, or a JSON object of
+            parameters (``{"stiffness": 500, "friction": 1.0, "width": 0.1}``); empty keeps the task's.
+        surface: a surface name (``inclined``, ``low``, ``high``, ``sloped``, ``wall``) or a JSON object
+            (``{"family": "table", "height_offset": -0.02, "tilt_deg": 3}``); empty keeps the task's.
+        episode_length_s: episode duration in seconds.
+        metrics_path: append one JSON line of episode metrics (contact, force mean/std/ratio) per
+            evaluated episode to this file; lerobot-eval does not forward ``info``.
+        render_mode: ``rgb_array`` so that lerobot-eval can write videos.
+        render_width, render_height: video frame size.
+    """
+
+    task: str | None = "Wipe-v0"
+    fps: int = 10
+    sponge: str = ""
+    surface: str = ""
+    episode_length_s: float = 10.0
+    metrics_path: str | None = None
+    render_mode: str = "rgb_array"
+    render_width: int = 320
+    render_height: int = 240
+    features: dict[str, PolicyFeature] = field(
+        default_factory=lambda: {
+            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(3,)),
+            "force_torque": PolicyFeature(type=FeatureType.STATE, shape=(6,)),
+            "exploration": PolicyFeature(type=FeatureType.STATE, shape=(EXPLORATION_SAMPLES, 6)),
+            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(3,)),
+        }
+    )
+    features_map: dict[str, str] = field(
+        default_factory=lambda: {
+            "agent_pos": OBS_STATE,
+            "force_torque": OBS_FORCE_TORQUE,
+            "exploration": OBS_EXPLORATION,
+            ACTION: ACTION,
+        }
+    )
+
+    def __post_init__(self) -> None:
+        if self.task not in REGISTERED_TASKS:
+            raise ValueError(f"env.task={self.task!r} is not registered; expected one of {sorted(REGISTERED_TASKS)}")
+        if self.sponge and self.sponge != "random":
+            get_sponge(_parse_spec(self.sponge, "sponge"))  # validate early, with the field in the message
+        if self.surface:
+            get_surface(_parse_spec(self.surface, "surface"))
+
+    @property
+    def gym_kwargs(self) -> dict:
+        kwargs = {
+            "control_hz": float(self.fps),
+            "episode_length_s": self.episode_length_s,
+            "metrics_path": self.metrics_path,
+            "render_mode": self.render_mode or None,
+            "render_width": self.render_width,
+            "render_height": self.render_height,
+        }
+        if self.sponge:
+            kwargs["sponge"] = _parse_spec(self.sponge, "sponge")
+        if self.surface:
+            kwargs["surface"] = _parse_spec(self.surface, "surface")
+        return kwargs
