@@ -6,12 +6,11 @@ import json
 from dataclasses import dataclass, field
 
 import gym_adaptive_wiping  # noqa: F401  (registers the gym ids, also in vector-env worker processes)
+from gym_adaptive_wiping import REGISTERED_TASKS, get_sponge, get_surface
+from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 from lerobot.utils.constants import ACTION, OBS_STATE
-
-from gym_adaptive_wiping import REGISTERED_TASKS, get_sponge, get_surface
-from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES
 
 OBS_FORCE_TORQUE = "observation.force_torque"
 OBS_EXPLORATION = "observation.exploration"

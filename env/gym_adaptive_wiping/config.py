@@ -47,15 +47,26 @@ class WipingEnvParams:
             raise ValueError(
                 f"episode_length_s={self.episode_length_s} must be positive and a whole number of control steps"
             )
-        for name in ("start_height", "workspace_xy", "max_normal_speed", "reference_filter_hz", "contact_threshold",
-                     "reward_tolerance", "safety_force_limit"):
+        for name in (
+            "start_height",
+            "workspace_xy",
+            "max_normal_speed",
+            "reference_filter_hz",
+            "contact_threshold",
+            "reward_tolerance",
+            "safety_force_limit",
+        ):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
         if len(self.start_xy) != 2 or max(abs(v) for v in self.start_xy) > self.workspace_xy:
-            raise ValueError(f"start_xy must be 2 numbers within +-workspace_xy={self.workspace_xy}, got {self.start_xy}")
+            raise ValueError(
+                f"start_xy must be 2 numbers within +-workspace_xy={self.workspace_xy}, got {self.start_xy}"
+            )
         if len(self.z_limits) != 2 or not self.z_limits[0] < self.start_height <= self.z_limits[1]:
-            raise ValueError(f"z_limits must be (low, high) around start_height={self.start_height}, got {self.z_limits}")
+            raise ValueError(
+                f"z_limits must be (low, high) around start_height={self.start_height}, got {self.z_limits}"
+            )
         if self.reference_force is not None and not self.reference_force > 0:
             raise ValueError(f"reference_force must be positive or None, got {self.reference_force}")
         if self.render_width < 16 or self.render_height < 16:

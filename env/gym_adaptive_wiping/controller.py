@@ -48,44 +48,53 @@ def desired_rotation(normal_world: np.ndarray, x_hint_world: np.ndarray) -> np.n
 
 
 class DiffIKController:
-    """DLS differential IK on commanded joints, velocity feed-forward onto the position servos."""
+    """DLS differential IK on commanded joints, velocity feed-forward onto the position servos.
+
+    The hot path (one call per 2 ms physics step) writes into preallocated arrays and uses MuJoCo's C
+    routines for the 6x6 solve: Python overhead, not arithmetic, bounds the env's real-time factor.
+    """
 
     def __init__(self, model: mujoco.MjModel, index: SceneIndex):
+        if model.nv != 6 or list(index.dof_adr) != list(range(6)) or list(index.qpos_adr) != list(range(6)):
+            raise ValueError("the controller expects the 6 arm joints to be the model's only degrees of freedom")
         self.model = model
         self.index = index
         self.kin = mujoco.MjData(model)  # kinematic copy: IK never sees servo compliance
         self.q_des = index.home_q.copy()
-        self.jacp = np.zeros((3, model.nv))
-        self.jacr = np.zeros((3, model.nv))
-        self.jac = np.zeros((6, len(index.dof_adr)))
+        self.jac = np.zeros((6, 6))
+        self._jacp, self._jacr = self.jac[:3], self.jac[3:]  # contiguous row views mj_jacSite writes into
         self.err = np.zeros(6)
         self.reg = (IK_DAMPING**2) * np.eye(6)
         self._sol = np.zeros(6)
+        self._gram = np.zeros((6, 6))
+        self._abs = np.zeros(6)
+        self._site_xpos = self.kin.site_xpos[index.tcp_site]
+        self._site_xmat = self.kin.site_xmat[index.tcp_site].reshape(3, 3)
+        self._ctrl_index = index.actuators
+        self._kv_over_kp_dt = index.kv_over_kp / TIMESTEP
 
     def _ik_step(self, target_pos: np.ndarray, target_rot: np.ndarray, max_step: float) -> np.ndarray:
-        kin, idx = self.kin, self.index
-        kin.qpos[idx.qpos_adr] = self.q_des
-        mujoco.mj_kinematics(self.model, kin)
-        mujoco.mj_comPos(self.model, kin)
-        mujoco.mj_jacSite(self.model, kin, self.jacp, self.jacr, idx.tcp_site)
-        rot = kin.site_xmat[idx.tcp_site].reshape(3, 3)
-        self.err[:3] = target_pos - kin.site_xpos[idx.tcp_site]
+        m, kin, err = self.model, self.kin, self.err
+        kin.qpos[:] = self.q_des
+        mujoco.mj_kinematics(m, kin)
+        mujoco.mj_comPos(m, kin)
+        mujoco.mj_jacSite(m, kin, self._jacp, self._jacr, self.index.tcp_site)
+        np.subtract(target_pos, self._site_xpos, out=err[:3])
         # Orientation error 0.5 * sum_i r_i x d_i = 0.5 * vee(A - A^T) with A = D R^T (no np.cross: hot loop).
-        a = target_rot @ rot.T
-        self.err[3] = 0.5 * (a[2, 1] - a[1, 2])
-        self.err[4] = 0.5 * (a[0, 2] - a[2, 0])
-        self.err[5] = 0.5 * (a[1, 0] - a[0, 1])
-        self.jac[:3] = self.jacp[:, idx.dof_adr]
-        self.jac[3:] = self.jacr[:, idx.dof_adr]
-        jac = self.jac
-        gram = jac @ jac.T + self.reg
+        a = target_rot @ self._site_xmat.T
+        err[3] = 0.5 * (a[2, 1] - a[1, 2])
+        err[4] = 0.5 * (a[0, 2] - a[2, 0])
+        err[5] = 0.5 * (a[1, 0] - a[0, 1])
+        jac, gram = self.jac, self._gram
+        np.matmul(jac, jac.T, out=gram)
+        gram += self.reg
         mujoco.mju_cholFactor(gram, 0.0)  # 6x6 SPD solve in C; np.linalg.solve's overhead dominates here
-        mujoco.mju_cholSolve(self._sol, gram, self.err)
+        mujoco.mju_cholSolve(self._sol, gram, err)
         dq = jac.T @ self._sol
-        peak = np.abs(dq).max()
+        peak = np.abs(dq, out=self._abs).max()
         if peak > max_step:
             dq *= max_step / peak
-        self.q_des = self.q_des + dq
+        self.q_des += dq
         return dq
 
     def solve(self, target_pos: np.ndarray, target_rot: np.ndarray, seed_q: np.ndarray, iters: int = 500) -> np.ndarray:
@@ -104,5 +113,5 @@ class DiffIKController:
 
     def command(self, data: mujoco.MjData, target_pos: np.ndarray, target_rot: np.ndarray) -> None:
         """One tracking step: IK towards the target, then servo targets with velocity feed-forward."""
-        dq = self._ik_step(target_pos, target_rot, max_step=IK_MAX_STEP)
-        data.ctrl[self.index.actuators] = self.q_des + self.index.kv_over_kp * (dq / TIMESTEP)
+        dq = self._ik_step(target_pos, target_rot, IK_MAX_STEP)
+        data.ctrl[self._ctrl_index] = self.q_des + self._kv_over_kp_dt * dq

@@ -28,7 +28,11 @@ def _menagerie_xml() -> Path | None:
     try:
         robot = mm.get(MENAGERIE_NAME)
         cache = mm.Cache()
-        if cache.root is None and not cache.is_cached(robot) and os.environ.get("ADAPTIVE_WIPING_ALLOW_DOWNLOAD") != "1":
+        if (
+            cache.root is None
+            and not cache.is_cached(robot)
+            and os.environ.get("ADAPTIVE_WIPING_ALLOW_DOWNLOAD") != "1"
+        ):
             return None
         path = Path(cache.resolve(robot, progress=None)) / "ur5e.xml"
         return path if path.is_file() else None

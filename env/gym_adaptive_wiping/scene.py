@@ -127,13 +127,22 @@ def _build_spec(visual: bool) -> tuple[mujoco.MjSpec, str]:
         rgba=[0.3, 0.3, 0.3, 1],
     )
     sponge.add_site(name="tcp", pos=[0, 0, 2 * SPONGE_HALF[2]], size=[0.004, 0, 0])
-    spec.add_sensor(name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft_site")
+    spec.add_sensor(
+        name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft_site"
+    )
     spec.add_sensor(
         name="ft_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft_site"
     )
 
     world = spec.worldbody
-    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.1], contype=0, conaffinity=0, rgba=[0.55, 0.6, 0.65, 1])
+    world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[2, 2, 0.1],
+        contype=0,
+        conaffinity=0,
+        rgba=[0.55, 0.6, 0.65, 1],
+    )
     # Surfaces live on mocap bodies whose frame is the surface frame (origin on the top face): moving a
     # world-body geom after compilation would leave MuJoCo's mid-phase tree stale (no contacts at all).
     for name, half, rgba in (
@@ -159,7 +168,13 @@ def _build_spec(visual: bool) -> tuple[mujoco.MjSpec, str]:
         conaffinity=ENV_CONTYPE,
         rgba=[0.35, 0.55, 0.40, 1],
     )
-    world.add_light(name="key", pos=[0.5, -0.5, 1.5], dir=[-0.3, 0.5, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
+    world.add_light(
+        name="key",
+        pos=[0.5, -0.5, 1.5],
+        dir=[-0.3, 0.5, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=0,
+    )
 
     for act in spec.actuators:  # stiffer servos; the velocity feed-forward in the controller removes the kv lag
         kp = act.gainprm[0] * KP_SCALE
@@ -183,7 +198,7 @@ def build_scene(visual: bool = False) -> tuple[mujoco.MjModel, SceneIndex, str]:
     kp = model.actuator_gainprm[actuators, 0]
     kv = -model.actuator_biasprm[actuators, 2]
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
-    sensor = lambda n: int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n)])  # noqa: E731
+    sensor = lambda n: int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n)])
     index = SceneIndex(
         qpos_adr=np.array([model.jnt_qposadr[j] for j in joints]),
         dof_adr=np.array([model.jnt_dofadr[j] for j in joints]),

@@ -21,9 +21,17 @@ from .simulation import press_force
 class ScriptedWiper:
     """Force-error feedback on dz plus a sinusoidal back-and-forth stroke along task x."""
 
-    def __init__(self, control_hz: float, max_dz: float, gain_m_per_n: float = 0.0003,
-                 approach_speed: float = 0.03, contact_force: float = 1.0,
-                 stroke_amplitude: float = 0.06, stroke_period_s: float = 4.0, stroke_y: float = 0.0):
+    def __init__(
+        self,
+        control_hz: float,
+        max_dz: float,
+        gain_m_per_n: float = 0.0003,
+        approach_speed: float = 0.03,
+        contact_force: float = 1.0,
+        stroke_amplitude: float = 0.06,
+        stroke_period_s: float = 4.0,
+        stroke_y: float = 0.0,
+    ):
         self.control_hz = control_hz
         self.max_dz = max_dz
         self.gain = gain_m_per_n  # per control step: loop gain x contact stiffness stays < 1 at any rate
@@ -71,10 +79,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--control-hz", type=float, default=10.0)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    from . import NAMED_SURFACES  # noqa: PLC0415
+    from . import NAMED_SURFACES
 
     surfaces = list(NAMED_SURFACES) if args.all_surfaces else [args.surface]
-    print(f"{'surface':10s} {'sponge':8s} {'contact':>8s} {'F mean':>8s} {'F std':>7s} {'F ref':>7s} {'ratio':>6s} {'s':>5s}")
+    print(
+        f"{'surface':10s} {'sponge':8s} {'contact':>8s} {'F mean':>8s} {'F std':>7s} {'F ref':>7s} {'ratio':>6s} {'s':>5s}"
+    )
     for surface in surfaces:
         env = gym.make("gym_adaptive_wiping/Wipe-v0", surface=surface, sponge=args.sponge, control_hz=args.control_hz)
         t0 = time.perf_counter()

@@ -31,6 +31,11 @@ SETTLE_S = 0.1
 TARE_S = 0.1
 # The wall seed puts the tool horizontal (pointing +y); tables start from the Menagerie home pose.
 WALL_SEED_Q = np.array([-1.5708, -1.5708, 1.5708, 0.0, 1.5708, 0.0])
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)  # MuJoCo resets the data silently on these; the counters are all that is left
 PENETRATION_LIMIT = 0.045  # sponge-geom penetration beyond the plate + margin means the physics broke
 
 
@@ -144,10 +149,11 @@ class WipingSimulation:
             wrench[s, 3:] = site_rot @ mean[3:]
             normal[s], bottom[s], depth = self._contact_state()
             tcp[s] = d.site_xpos[idx.tcp_site]
-            if depth > PENETRATION_LIMIT or not np.isfinite(d.qacc).all() or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            bad = sum(d.warning[w].number for w in _BAD_STATE_WARNINGS)
+            if bad or depth > PENETRATION_LIMIT or not np.isfinite(d.qacc).all():
                 raise PhysicsError(
                     f"physics became invalid at t={d.time:.3f}s (penetration {depth * 1000:.1f} mm, "
-                    f"bad-acceleration warnings {d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number})"
+                    f"{bad} bad-state warnings: NaN/inf or diverged qpos/qvel/qacc)"
                 )
         wrench -= self.tare
         return Samples(wrench=wrench, normal_force=normal, bottom_out=bottom, tcp=tcp)

@@ -112,9 +112,7 @@ def get_surface(spec: str | dict | SurfaceSpec) -> SurfaceSpec:
         return spec
     if isinstance(spec, str):
         if spec not in NAMED_SURFACES:
-            raise ValueError(
-                f"unknown surface {spec!r}; expected one of {sorted(NAMED_SURFACES)} or a parameter dict"
-            )
+            raise ValueError(f"unknown surface {spec!r}; expected one of {sorted(NAMED_SURFACES)} or a parameter dict")
         return NAMED_SURFACES[spec]
     if isinstance(spec, dict):
         allowed = {"family", "height_offset", "tilt_deg", "name"}

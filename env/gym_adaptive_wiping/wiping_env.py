@@ -137,7 +137,9 @@ class WipingEnv(gym.Env):
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; expected 'sponge', 'surface'")
         if "sponge" in options:
             self.sponge = (
-                self._sponge_ranges.sample(self.np_random) if options["sponge"] == "random" else get_sponge(options["sponge"])
+                self._sponge_ranges.sample(self.np_random)
+                if options["sponge"] == "random"
+                else get_sponge(options["sponge"])
             )
         elif self._random_sponge:
             self.sponge = self._sponge_ranges.sample(self.np_random)
@@ -271,12 +273,28 @@ class WipingEnv(gym.Env):
             return
         record = {
             "sponge": self.sponge.to_dict(),
-            "surface": {"family": self.surface.family, "height_offset": self.surface.height_offset,
-                        "tilt_deg": self.surface.tilt_deg, "name": self.surface.name},
+            "surface": {
+                "family": self.surface.family,
+                "height_offset": self.surface.height_offset,
+                "tilt_deg": self.surface.tilt_deg,
+                "name": self.surface.name,
+            },
             "control_hz": self.params.control_hz,
-            **{k: info[k] for k in ("is_success", "contact_ratio", "normal_force_mean", "normal_force_std",
-                                    "force_ratio", "reference_force", "bottom_out_ratio", "episode_steps",
-                                    "physics_error", "safety_stop")},
+            **{
+                k: info[k]
+                for k in (
+                    "is_success",
+                    "contact_ratio",
+                    "normal_force_mean",
+                    "normal_force_std",
+                    "force_ratio",
+                    "reference_force",
+                    "bottom_out_ratio",
+                    "episode_steps",
+                    "physics_error",
+                    "safety_stop",
+                )
+            },
         }
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         with open(path, "a") as f:  # one short line per write: appends from parallel envs stay whole lines
