@@ -11,7 +11,7 @@ export PYOPENGL_PLATFORM ?= egl
 
 help:
 	@echo "make test       - run the test suite (creates .venv on first use)"
-	@echo "make reproduce  - the main job (for now: scripted wiping episodes and their metrics)"
+	@echo "make reproduce  - the main job (for now: the simulated demonstrator on every surface)"
 	@echo "make benchmark  - physics speed figures"
 	@echo "make lint       - ruff"
 
@@ -32,7 +32,7 @@ test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
 reproduce: $(STAMP)
-	$(PY) -m gym_adaptive_wiping.scripted --all-surfaces
+	$(PY) -m gym_adaptive_wiping.demonstrator --all-surfaces --sensor deployment
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/env_speed.py

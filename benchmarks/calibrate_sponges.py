@@ -1,15 +1,15 @@
 """The named-sponge calibration table: parameters and measured forces (prints markdown).
 
 F(10 mm) is the admittance-control target of the paper (force at a 1 cm press), F(20 mm) the force at
-the end of the exploratory press, which the scripted demonstrator/wiper regulates to (the reference).
-The last column is the mean normal force the scripted force-feedback wiper applies on the demo table.
+the end of the exploratory press, which the simulated demonstrator regulates to (its target). The last
+column is the mean normal force the (noise-free, default-style) demonstrator applies on the demo table.
 """
 
 import gym_adaptive_wiping  # noqa: F401
 import gymnasium as gym
 import numpy as np
 from gym_adaptive_wiping import NAMED_SPONGES
-from gym_adaptive_wiping.scripted import run_episode
+from gym_adaptive_wiping.demonstrator import run_episode
 from gym_adaptive_wiping.simulation import WipingSimulation, force_at_depth, press_force
 
 
@@ -17,7 +17,7 @@ def main() -> None:
     sim = WipingSimulation()
     print(
         "| sponge | stiffness k [1/s^2] | friction mu | width w [m] | F(10 mm) [N] | F(20 mm) [N] | |Fx|/|Fz| slide "
-        "| scripted wipe on demo table [N] |"
+        "| demonstrator on demo table [N] |"
     )
     print("|---|---|---|---|---|---|---|---|")
     for name, sponge in NAMED_SPONGES.items():

@@ -14,7 +14,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from gym_adaptive_wiping import NAMED_SPONGES
-from gym_adaptive_wiping.scripted import ScriptedWiper
+from gym_adaptive_wiping.demonstrator import Demonstrator
 from gym_adaptive_wiping.simulation import WipingSimulation
 from tqdm import trange
 
@@ -32,12 +32,12 @@ def main() -> None:
     params = env.unwrapped.params
     wall, physics_steps, contact = 0.0, 0, []
     for ep in trange(args.episodes, desc="wiping episodes"):
-        obs, _ = env.reset(seed=ep)
-        wiper = ScriptedWiper(params.control_hz, params.max_dz)
-        wiper.reset(obs)
+        obs, reset_info = env.reset(seed=ep)
+        demo = Demonstrator(params.control_hz, params.max_dz)
+        demo.reset(reset_info["reference_force"])
         t0 = time.perf_counter()
         while True:
-            obs, _, term, trunc, info = env.step(wiper(obs))
+            obs, _, term, trunc, info = env.step(demo(obs)[1])
             if term or trunc:
                 break
         wall += time.perf_counter() - t0

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gym_adaptive_wiping import NAMED_SPONGES, NAMED_SURFACES, REGISTERED_TASKS, WipingEnv
-from gym_adaptive_wiping.scripted import run_episode
+from gym_adaptive_wiping.demonstrator import run_episode
 from gymnasium.utils.env_checker import check_env
 
 TASKS = sorted(REGISTERED_TASKS)
@@ -84,14 +84,14 @@ def test_reward_is_bounded_and_highest_at_the_reference_force():
     # a force-tracking wiper earns close to the maximum once in contact
     env = make()
     obs, _ = env.reset(seed=0)
-    from gym_adaptive_wiping.scripted import ScriptedWiper
+    from gym_adaptive_wiping.demonstrator import Demonstrator
 
     p = env.unwrapped.params
-    wiper = ScriptedWiper(p.control_hz, p.max_dz)
-    wiper.reset(obs)
+    demo = Demonstrator(p.control_hz, p.max_dz)
+    demo.reset(env.unwrapped.reference)
     rewards = []
     while True:
-        obs, r, term, trunc, info = env.step(wiper(obs))
+        obs, r, term, trunc, info = env.step(demo(obs)[1])
         rewards.append(r)
         if term or trunc:
             break

@@ -7,9 +7,10 @@ import sys
 import numpy as np
 import pytest
 import torch
-from gym_adaptive_wiping.scripted import ScriptedWiper
+from gym_adaptive_wiping.demonstrator import Demonstrator
 from torch import nn
 
+from gym_adaptive_wiping.simulation import press_force
 from lerobot_adaptive_wiping import AdaptiveWipingEnvConfig
 
 
@@ -25,11 +26,14 @@ def test_plugin_is_discovered_by_distribution_name():
 
 
 class ScriptedPolicy(nn.Module):
-    """A batch-1 wrapper of the scripted force-feedback wiper with the policy API lerobot's rollout uses."""
+    """A batch-1 wrapper of the simulated demonstrator with the policy API lerobot's rollout uses.
+
+    It estimates its target from the observed exploration (end of the 20 mm press), as a policy must.
+    """
 
     def __init__(self, control_hz: float, max_dz: float):
         super().__init__()
-        self.wiper = ScriptedWiper(control_hz, max_dz)
+        self.wiper = Demonstrator(control_hz, max_dz)
         self.started = False
 
     def reset(self):
@@ -41,9 +45,9 @@ class ScriptedPolicy(nn.Module):
             "exploration": batch["observation.exploration"][0].numpy(),
         }
         if not self.started:
-            self.wiper.reset(obs)
+            self.wiper.reset(press_force(obs["exploration"]))
             self.started = True
-        return torch.from_numpy(self.wiper(obs))[None]
+        return torch.from_numpy(self.wiper(obs)[0])[None]
 
 
 def _make(**kwargs):

@@ -20,6 +20,8 @@ class WipingEnvParams:
     z_limits: tuple = (-0.08, 0.08)  # the commanded task-frame z is clamped to this range, metres
     max_normal_speed: float = 0.05  # |dz| per step is bounded by max_normal_speed / control_hz, m/s
     reference_filter_hz: float = 2.0  # cutoff of the Bessel filter on motion references (no force spikes)
+    sensor: object = "ideal"  # FT sensor model: "ideal" (pre-training), "deployment" (realistic) or a parameter dict
+    ft_latency_steps: int = 0  # the FT observation is this many control steps old (sensor/bus latency)
     sponge_ranges: str = "scene"  # domain-randomisation ranges for sponge="random": "scene" or "paper"
     contact_threshold: float = 1.0  # normal force above which the sponge counts as pressing, N
     metrics_start_s: float = 2.0  # episode metrics ignore the approach before this time, s
@@ -67,6 +69,8 @@ class WipingEnvParams:
             raise ValueError(
                 f"z_limits must be (low, high) around start_height={self.start_height}, got {self.z_limits}"
             )
+        if not isinstance(self.ft_latency_steps, int) or not 0 <= self.ft_latency_steps <= 10:
+            raise ValueError(f"ft_latency_steps must be an integer in [0, 10], got {self.ft_latency_steps!r}")
         if self.reference_force is not None and not self.reference_force > 0:
             raise ValueError(f"reference_force must be positive or None, got {self.reference_force}")
         if self.render_width < 16 or self.render_height < 16:

@@ -15,6 +15,7 @@ import numpy as np
 
 from .controller import DiffIKController, ReferenceFilter, desired_rotation
 from .scene import PAD_TOP, TIMESTEP, apply_sponge, apply_surface, build_scene
+from .sensor import FTSensor, FTSensorParams
 from .sponges import SpongeParams
 from .surfaces import SurfaceSpec
 
@@ -47,20 +48,25 @@ class PhysicsError(RuntimeError):
 class Samples:
     """100 Hz samples of one motion segment."""
 
-    wrench: np.ndarray  # (n, 6) tared, world frame
-    normal_force: np.ndarray  # (n,) contact normal force on the sponge from the environment, N (>= 0)
+    wrench: np.ndarray  # (n, 6) what the sensor delivers, tared, world frame
+    normal_force: np.ndarray  # (n,) true contact normal force on the sponge from the environment, N (>= 0)
     bottom_out: np.ndarray  # (n,) bool, the rigid backing plate touches
     tcp: np.ndarray  # (n, 3) TCP position, world frame
+    reference: np.ndarray  # (n, 3) raw (unfiltered) commanded TCP position, world frame
 
 
 class WipingSimulation:
     """One compiled scene with its controller; sponge and surface are set in place."""
 
-    def __init__(self, reference_filter_hz: float = 2.0, visual: bool = False):
+    def __init__(
+        self, reference_filter_hz: float = 2.0, visual: bool = False, sensor: FTSensorParams | None = None
+    ):
         self.model, self.index, self.model_source = build_scene(visual)
         self.data = mujoco.MjData(self.model)
         self.controller = DiffIKController(self.model, self.index)
         self.reference = ReferenceFilter(reference_filter_hz)
+        self.sensor = FTSensor(sensor or FTSensorParams())
+        self.true_press_force = float("nan")  # ground truth of the last exploration's 20 mm press, N
         self.tare = np.zeros(6)
         self.target_rot = np.eye(3)
         self.ref_pos = np.zeros(3)  # last raw reference, world
@@ -99,7 +105,8 @@ class WipingSimulation:
         hold = np.repeat(self.ref_pos[None], int(round((SETTLE_S + TARE_S) / TIMESTEP)), axis=0)
         self.tare = np.zeros(6)
         settle = self.track(hold)
-        self.tare = settle.wrench[-int(round(TARE_S * SAMPLE_HZ)) :].mean(axis=0)
+        self.tare = np.nanmean(settle.wrench[-int(round(TARE_S * SAMPLE_HZ)) :], axis=0)
+        self.sensor.mark_tare()
 
     # ---- stepping --------------------------------------------------------------------------------
     def _contact_state(self) -> tuple[float, bool, float]:
@@ -131,7 +138,8 @@ class WipingSimulation:
         m, d, idx, ctl = self.model, self.data, self.index, self.controller
         fa = idx.force_adr
         n_samples = n // STEPS_PER_SAMPLE
-        wrench = np.empty((n_samples, 6))
+        raw = np.empty((n_samples, 6))  # sensor-frame means
+        rots = np.empty((n_samples, 3, 3))
         normal = np.empty(n_samples)
         bottom = np.zeros(n_samples, dtype=bool)
         tcp = np.empty((n_samples, 3))
@@ -143,10 +151,8 @@ class WipingSimulation:
                 ctl.command(d, refs[k], rot)
                 mujoco.mj_step(m, d)
                 ft_sum += d.sensordata[fa : fa + 6]
-            site_rot = d.site_xmat[idx.ft_site].reshape(3, 3)
-            mean = ft_sum / STEPS_PER_SAMPLE
-            wrench[s, :3] = site_rot @ mean[:3]
-            wrench[s, 3:] = site_rot @ mean[3:]
+            rots[s] = d.site_xmat[idx.ft_site].reshape(3, 3)
+            raw[s] = ft_sum / STEPS_PER_SAMPLE
             normal[s], bottom[s], depth = self._contact_state()
             tcp[s] = d.site_xpos[idx.tcp_site]
             bad = sum(d.warning[w].number for w in _BAD_STATE_WARNINGS)
@@ -155,8 +161,13 @@ class WipingSimulation:
                     f"physics became invalid at t={d.time:.3f}s (penetration {depth * 1000:.1f} mm, "
                     f"{bad} bad-state warnings: NaN/inf or diverged qpos/qvel/qacc)"
                 )
+        delivered = self.sensor.read(raw)
+        wrench = np.empty((n_samples, 6))
+        wrench[:, :3] = np.einsum("nij,nj->ni", rots, delivered[:, :3])
+        wrench[:, 3:] = np.einsum("nij,nj->ni", rots, delivered[:, 3:])
         wrench -= self.tare
-        return Samples(wrench=wrench, normal_force=normal, bottom_out=bottom, tcp=tcp)
+        reference = np.asarray(raw_path[STEPS_PER_SAMPLE - 1 :: STEPS_PER_SAMPLE], dtype=float)
+        return Samples(wrench=wrench, normal_force=normal, bottom_out=bottom, tcp=tcp, reference=reference)
 
     def move_linear(self, delta_world: np.ndarray, duration_s: float) -> Samples:
         """Move the raw reference by ``delta_world`` at constant velocity over ``duration_s``."""
@@ -166,8 +177,12 @@ class WipingSimulation:
         return self.track(start + frac * np.asarray(delta_world, dtype=float)[None])
 
     # ---- the paper's exploratory action ------------------------------------------------------------
-    def explore(self, sponge: SpongeParams) -> np.ndarray:
-        """Run the exploratory action with ``sponge`` on the pad; returns the (400, 6) float32 wrench."""
+    def explore(self, sponge: SpongeParams, record: bool = False) -> np.ndarray | tuple[np.ndarray, Samples]:
+        """Run the exploratory action with ``sponge`` on the pad; returns the (400, 6) float32 wrench.
+
+        Also sets ``true_press_force``, the true contact force at the end of the press (what a
+        demonstrator who knows the sponge targets). ``record=True`` also returns all 400 samples.
+        """
         self.set_sponge(sponge)
         rot = desired_rotation(np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
         self.place(PAD_TOP + np.array([0.0, 0.0, EXPLORATION_APPROACH]), rot, self.index.home_q)
@@ -177,7 +192,12 @@ class WipingSimulation:
         left = self.move_linear([-EXPLORATION_SLIDE_SPEED * EXPLORATION_SLIDE_S, 0.0, 0.0], EXPLORATION_SLIDE_S)
         traj = np.concatenate([press.wrench, right.wrench, left.wrench]).astype(np.float32)
         assert traj.shape == (EXPLORATION_SAMPLES, 6)
-        return traj
+        self.true_press_force = float(press.normal_force[-10:].mean())
+        if not record:
+            return traj
+        parts = (press, right, left)
+        samples = Samples(*(np.concatenate([getattr(p, f) for p in parts]) for f in Samples.__dataclass_fields__))
+        return traj, samples
 
 
 def press_force(exploration: np.ndarray) -> float:

@@ -6,6 +6,7 @@ import json
 import logging
 import math
 import os
+from collections import deque
 from pathlib import Path
 
 import gymnasium as gym
@@ -21,8 +22,8 @@ from .simulation import (
     PhysicsError,
     Samples,
     WipingSimulation,
-    press_force,
 )
+from .sensor import get_sensor
 from .sponges import SpongeParams, get_sponge, sponge_ranges
 from .surfaces import SurfaceSpec, get_surface
 
@@ -60,11 +61,16 @@ class WipingEnv(gym.Env):
       negative Fz on any surface, as in the paper.
     * ``exploration`` (400, 6): this episode's exploratory FT trajectory, base frame.
 
+    All FT readings pass through the ``sensor`` model (``ideal``, ``deployment`` with noise, calibration
+    error and an internal filter, or faults: bias, drift, dropouts, spikes; ``ft_latency_steps`` delays
+    the observation).
+
     ## Rewards
     Per step, in [0, 1]: the share of the step's 100 Hz samples in contact (normal force above
     ``contact_threshold``) times ``exp(-0.5 ((F - F_ref) / (reward_tolerance F_ref))^2)``, with F the mean
-    contact normal force of the step and F_ref the reference force (``reference_force``, or the force at the
-    end of the exploratory press: the 20 mm compression force of this sponge).
+    contact normal force of the step and F_ref the reference force (``reference_force``, or the true contact
+    force at the end of the exploratory press: the 20 mm compression force of this sponge, which the
+    simulated demonstrator targets).
 
     ## Episode End
     Truncation after ``episode_length_s``. Termination when the physics becomes invalid (NaN state,
@@ -94,7 +100,10 @@ class WipingEnv(gym.Env):
         self._sponge_ranges = sponge_ranges(p.sponge_ranges)
         self._default_sponge = None if self._random_sponge else get_sponge(p.sponge)
         self._default_surface = get_surface(p.surface)
-        self.sim = WipingSimulation(reference_filter_hz=p.reference_filter_hz, visual=render_mode is not None)
+        self.sensor_params = get_sensor(p.sensor)
+        self.sim = WipingSimulation(
+            reference_filter_hz=p.reference_filter_hz, visual=render_mode is not None, sensor=self.sensor_params
+        )
         self._max_episode_steps = p.max_episode_steps  # lerobot-eval reads this through env.call
         self._n_sub = p.physics_steps_per_control
         w, dz = p.workspace_xy, p.max_dz
@@ -149,8 +158,9 @@ class WipingEnv(gym.Env):
         p = self.params
         sim = self.sim
         sim.set_surface(self.surface)
+        sim.sensor.reset(np.random.default_rng(int(self.np_random.integers(2**63))))
         self.exploration = sim.explore(self.sponge)
-        self.reference = float(p.reference_force) if p.reference_force else press_force(self.exploration)
+        self.reference = float(p.reference_force) if p.reference_force else sim.true_press_force
 
         self._origin = self.surface.task_origin
         self._rot = self.surface.task_rotation
@@ -167,6 +177,7 @@ class WipingEnv(gym.Env):
         self._episode_active = True
         self._log = {"normal": [], "time": [], "bottom": []}
         self._last_wrench_world = np.zeros(6)
+        self._ft_history = deque([np.zeros(6)] * (p.ft_latency_steps + 1), maxlen=p.ft_latency_steps + 1)
         self.task_description = f"wipe the {self.surface.name} surface with the {self.sponge.name} sponge"
         return self._observation(), {"reference_force": self.reference, "sponge": self.sponge.to_dict()}
 
@@ -239,6 +250,7 @@ class WipingEnv(gym.Env):
         self._log["time"].append(times)
         self._log["bottom"].append(samples.bottom_out)
         self._last_wrench_world = samples.wrench[-1].copy()
+        self._ft_history.append(self._last_wrench_world)
 
     def _episode_metrics(self) -> dict:
         p = self.params
@@ -303,7 +315,7 @@ class WipingEnv(gym.Env):
             os.fsync(f.fileno())
 
     def _observation(self) -> dict:
-        w = self._last_wrench_world
+        w = self._ft_history[0]  # the reading ft_latency_steps control steps ago
         ft = self._wrench_task(w) if self.params.task_frame_ft else w
         return {
             "agent_pos": self._to_task(self.sim.tcp_world).astype(np.float32),
