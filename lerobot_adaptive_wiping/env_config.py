@@ -34,7 +34,9 @@ class AdaptiveWipingEnvConfig(EnvConfig):
 
     Attributes:
         task: a registered id under ``gym_adaptive_wiping/`` (e.g. ``Wipe-v0``, ``WipeWall-v0``).
-        fps: control rate in Hz (LeRobot requires an integer); 500 / fps must be a multiple of 5.
+        fps: control rate in Hz (LeRobot's field is an integer); 500 / fps must be a multiple of 5.
+        control_hz: a non-integer control rate that overrides ``fps``, e.g. the paper's 2.5 Hz
+            (``--env.control_hz=2.5``); LeRobot parses ``--env.fps`` as an int, so 2.5 needs this field.
         sponge: a sponge name (``normal``, ``s1f1`` ... ``s3f3``), ``random``, or a JSON object of
             parameters (``{"stiffness": 500, "friction": 1.0, "width": 0.1}``); empty keeps the task's.
         surface: a surface name (``inclined``, ``low``, ``high``, ``sloped``, ``wall``) or a JSON object
@@ -48,6 +50,7 @@ class AdaptiveWipingEnvConfig(EnvConfig):
 
     task: str | None = "Wipe-v0"
     fps: int = 10
+    control_hz: float | None = None
     sponge: str = ""
     surface: str = ""
     episode_length_s: float = 10.0
@@ -83,7 +86,7 @@ class AdaptiveWipingEnvConfig(EnvConfig):
     @property
     def gym_kwargs(self) -> dict:
         kwargs = {
-            "control_hz": float(self.fps),
+            "control_hz": float(self.control_hz if self.control_hz else self.fps),
             "episode_length_s": self.episode_length_s,
             "metrics_path": self.metrics_path,
             "render_mode": self.render_mode or None,

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import torch
 from gym_adaptive_wiping.demonstrator import Demonstrator
+from gym_adaptive_wiping.simulation import press_force
 from torch import nn
 
-from gym_adaptive_wiping.simulation import press_force
 from lerobot_adaptive_wiping import AdaptiveWipingEnvConfig
 
 

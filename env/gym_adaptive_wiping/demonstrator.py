@@ -103,9 +103,9 @@ class Demonstrator:
         return intended, executed
 
 
-def run_episode(env: gym.Env, seed: int, style: DemoStyle | None = None, rng=None, record: bool = False):
-    """One demonstration. Returns the final info, and with ``record`` the per-step frames as well."""
-    obs, reset_info = env.reset(seed=seed)
+def run_episode(env: gym.Env, seed: int, style: DemoStyle | None = None, rng=None, record: bool = False, options=None):
+    """One demonstration. Returns the final info; with ``record`` also the frames and the reset info."""
+    obs, reset_info = env.reset(seed=seed, options=options)
     params = env.unwrapped.params
     demo = Demonstrator(params.control_hz, params.max_dz, style, rng)
     demo.reset(reset_info["reference_force"])

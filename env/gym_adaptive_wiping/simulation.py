@@ -58,9 +58,7 @@ class Samples:
 class WipingSimulation:
     """One compiled scene with its controller; sponge and surface are set in place."""
 
-    def __init__(
-        self, reference_filter_hz: float = 2.0, visual: bool = False, sensor: FTSensorParams | None = None
-    ):
+    def __init__(self, reference_filter_hz: float = 2.0, visual: bool = False, sensor: FTSensorParams | None = None):
         self.model, self.index, self.model_source = build_scene(visual)
         self.data = mujoco.MjData(self.model)
         self.controller = DiffIKController(self.model, self.index)

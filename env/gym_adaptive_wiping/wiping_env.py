@@ -16,6 +16,7 @@ from gymnasium import spaces
 from .config import WipingEnvParams, default_config
 from .controller import desired_rotation
 from .scene import TOOL_MASS
+from .sensor import get_sensor
 from .simulation import (
     EXPLORATION_SAMPLES,
     WALL_SEED_Q,
@@ -23,7 +24,6 @@ from .simulation import (
     Samples,
     WipingSimulation,
 )
-from .sensor import get_sensor
 from .sponges import SpongeParams, get_sponge, sponge_ranges
 from .surfaces import SurfaceSpec, get_surface
 

@@ -1,0 +1,1 @@
+"""Dataset schemas, simulated generation and the ``adaptive-wiping-data`` command."""
