@@ -7,11 +7,12 @@ export HF_HUB_OFFLINE ?= 1
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: help venv test test-fast reproduce benchmark lint clean
+.PHONY: help venv test test-fast reproduce reproduce-quick benchmark lint clean
 
 help:
 	@echo "make test       - run the test suite (creates .venv on first use)"
-	@echo "make reproduce  - the main job (for now: the simulated demonstrator on every surface)"
+	@echo "make reproduce  - the main job: data, pre-training, policy training, first evaluation"
+	@echo "make reproduce-quick - the same on small schedules (a first look)"
 	@echo "make benchmark  - physics speed figures"
 	@echo "make lint       - ruff"
 
@@ -32,13 +33,17 @@ test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
 reproduce: $(STAMP)
-	$(PY) -m gym_adaptive_wiping.demonstrator --all-surfaces --sensor deployment
+	scripts/reproduce.sh
+
+reproduce-quick: $(STAMP)
+	QUICK=1 scripts/reproduce.sh
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/env_speed.py
+	$(PY) benchmarks/policy_latency.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
 clean:
-	rm -rf $(VENV) outputs .pytest_cache
+	rm -rf $(VENV) outputs data .pytest_cache

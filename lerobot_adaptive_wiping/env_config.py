@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import gym_adaptive_wiping  # noqa: F401  (registers the gym ids, also in vector-env worker processes)
 from gym_adaptive_wiping import REGISTERED_TASKS, get_sponge, get_surface
+from gym_adaptive_wiping.sensor import get_sensor
 from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
@@ -41,6 +42,9 @@ class AdaptiveWipingEnvConfig(EnvConfig):
             parameters (``{"stiffness": 500, "friction": 1.0, "width": 0.1}``); empty keeps the task's.
         surface: a surface name (``inclined``, ``low``, ``high``, ``sloped``, ``wall``) or a JSON object
             (``{"family": "table", "height_offset": -0.02, "tilt_deg": 3}``); empty keeps the task's.
+        sensor: the FT sensor variant: ``deployment`` (default: evaluations run where the demonstrations
+            were recorded), ``ideal`` (the pre-training simulation), or a JSON object of sensor parameters
+            (faults: ``{"noise_std": 1.0, "bias": 5.0, "dropout_prob": 0.1}``).
         episode_length_s: episode duration in seconds.
         metrics_path: append one JSON line of episode metrics (contact, force mean/std/ratio) per
             evaluated episode to this file; lerobot-eval does not forward ``info``.
@@ -53,6 +57,7 @@ class AdaptiveWipingEnvConfig(EnvConfig):
     control_hz: float | None = None
     sponge: str = ""
     surface: str = ""
+    sensor: str = "deployment"
     episode_length_s: float = 10.0
     metrics_path: str | None = None
     render_mode: str = "rgb_array"
@@ -82,12 +87,14 @@ class AdaptiveWipingEnvConfig(EnvConfig):
             get_sponge(_parse_spec(self.sponge, "sponge"))  # validate early, with the field in the message
         if self.surface:
             get_surface(_parse_spec(self.surface, "surface"))
+        get_sensor(_parse_spec(self.sensor, "sensor"))
 
     @property
     def gym_kwargs(self) -> dict:
         kwargs = {
             "control_hz": float(self.control_hz if self.control_hz else self.fps),
             "episode_length_s": self.episode_length_s,
+            "sensor": _parse_spec(self.sensor, "sensor"),
             "metrics_path": self.metrics_path,
             "render_mode": self.render_mode or None,
             "render_width": self.render_width,

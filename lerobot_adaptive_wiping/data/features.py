@@ -5,7 +5,8 @@ Two kinds of dataset:
 * ``exploration``: one exploratory action per episode, 400 frames at 100 fps (robot base frame, on the
   exploration pad): the FT reading, the TCP position, the commanded TCP position and the sponge's parameters.
 * ``demonstration``: wiping demonstrations at the control rate, in the env's conventions (task frame), so a
-  policy trained on them runs in the env unchanged: TCP position, FT reading, the sponge's exploration
+  policy trained on them runs in the env unchanged: TCP position, FT reading, the FT readings of the last
+  ``FT_HISTORY`` steps, the sponge's exploration
   (repeated every frame; named ``observation.*`` so that LeRobot's processors keep it), the action
   ``[x, y, dz]`` (dz = the intended normal displacement to the next step), the true contact force, the
   sponge's parameters and the demonstrator's target force.
@@ -23,7 +24,12 @@ SPONGE_NAMES = ["stiffness", "friction", "width", "damping"]
 OBS_STATE = "observation.state"
 OBS_FT = "observation.force_torque"
 OBS_EXPLORATION = "observation.exploration"
+OBS_FT_HISTORY = "observation.ft_history"
 ACTION = "action"
+# FT readings of the last FT_HISTORY control steps, oldest first, the current one last; steps before the
+# episode start repeat the first reading. Stored per frame so that training needs no observation delta
+# window (which LeRobot would apply to every observation key, the (400, 6) exploration included).
+FT_HISTORY = 20
 
 EXPLORATION_FPS = int(SAMPLE_HZ)
 EXPLORATION_FEATURES = {
@@ -36,6 +42,7 @@ EXPLORATION_FEATURES = {
 DEMONSTRATION_FEATURES = {
     OBS_STATE: {"dtype": "float32", "shape": (3,), "names": ["x", "y", "z"]},
     OBS_FT: {"dtype": "float32", "shape": (6,), "names": FT_NAMES},
+    OBS_FT_HISTORY: {"dtype": "float32", "shape": (FT_HISTORY, 6), "names": ["step", "channel"]},
     OBS_EXPLORATION: {"dtype": "float32", "shape": (EXPLORATION_SAMPLES, 6), "names": ["sample", "channel"]},
     ACTION: {"dtype": "float32", "shape": (3,), "names": ["x", "y", "dz"]},
     "contact_force": {"dtype": "float32", "shape": (1,), "names": ["normal_force"]},

@@ -32,8 +32,10 @@ from .features import (
     DEMONSTRATION_FEATURES,
     EXPLORATION_FEATURES,
     EXPLORATION_FPS,
+    FT_HISTORY,
     OBS_EXPLORATION,
     OBS_FT,
+    OBS_FT_HISTORY,
     OBS_STATE,
 )
 
@@ -133,10 +135,12 @@ def demonstration_episode(job: DemonstrationJob, index: int) -> dict:
         raise RuntimeError(f"demonstration {index} failed: {info.get('physics_error') or 'safety stop'}")
     n = len(frames)
     reference = np.float32(reset_info["reference_force"] * style.target_scale)
+    ft = np.stack([f["obs"]["force_torque"] for f in frames])
     return {
         "task": env.task_description,
         OBS_STATE: np.stack([f["obs"]["agent_pos"] for f in frames]),
-        OBS_FT: np.stack([f["obs"]["force_torque"] for f in frames]),
+        OBS_FT: ft,
+        OBS_FT_HISTORY: ft_history(ft),
         OBS_EXPLORATION: np.repeat(frames[0]["obs"]["exploration"][None], n, axis=0),
         ACTION: np.stack([f["action"] for f in frames]),
         "contact_force": np.array([[f["contact_force"]] for f in frames], np.float32),
@@ -149,6 +153,13 @@ def demonstration_episode(job: DemonstrationJob, index: int) -> dict:
             "press_force": reset_info["reference_force"],
         },
     }
+
+
+def ft_history(ft: np.ndarray, length: int = FT_HISTORY) -> np.ndarray:
+    """(n, 6) readings -> (n, length, 6) windows ending at each step, padded with the first reading."""
+    padded = np.concatenate([np.repeat(ft[:1], length - 1, axis=0), ft])
+    idx = np.arange(len(ft))[:, None] + np.arange(length)[None, :]
+    return padded[idx].astype(np.float32)
 
 
 def _run(args):

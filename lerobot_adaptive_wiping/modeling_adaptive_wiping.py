@@ -1,0 +1,333 @@
+"""The ``adaptive_wiping`` policy: pre-trained sponge encoder, trajectory decoder and TCN FT feedback loop.
+
+Deployment (``select_action``): at the first step after ``reset()`` the exploration trajectory in the
+observation is encoded (latent mean), the planar trajectory is generated from it and then replayed; at every
+step the next normal displacement dz is inferred from the policy's own queue of FT readings (filtered,
+normalised, the last ``ft_window`` readings through the TCN). A force guard and a |dz| bound always apply.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import torch
+from lerobot.policies.pretrained import PreTrainedPolicy
+from torch.nn import functional as F
+
+from .configuration_adaptive_wiping import AdaptiveWipingConfig
+from .data.features import ACTION, OBS_EXPLORATION, OBS_FT, OBS_FT_HISTORY
+from .modules import CausalFilter, FTLoop, RangeNormalizer, SpongeVAE, TrajectoryDecoder, kl_divergence
+
+logger = logging.getLogger(__name__)
+VAE_PREFIX = "sponge_vae."
+
+
+class EncoderLoadError(RuntimeError):
+    """The pre-trained sponge encoder could not be loaded; the message names the path and the reason."""
+
+
+def _resolve_checkpoint(path_or_repo: str) -> Path:
+    path = Path(path_or_repo)
+    if path.is_dir():
+        return path
+    try:
+        from huggingface_hub import snapshot_download
+
+        return Path(snapshot_download(path_or_repo, allow_patterns=["config.json", "model.safetensors"]))
+    except Exception as exc:
+        raise EncoderLoadError(
+            f"sponge_encoder_path={path_or_repo!r} is neither a local checkpoint folder nor a reachable Hub "
+            f"repo ({type(exc).__name__}: {exc})"
+        ) from exc
+
+
+def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[str, torch.Tensor]:
+    """The VAE weights of a pre-training checkpoint, checked against ``config``'s VAE sizes."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    root = _resolve_checkpoint(path_or_repo)
+    cfg_file, weights = root / "config.json", root / "model.safetensors"
+    for f in (cfg_file, weights):
+        if not f.is_file():
+            raise EncoderLoadError(f"sponge encoder checkpoint {root}: missing {f.name}")
+    try:
+        saved = json.loads(cfg_file.read_text())
+    except json.JSONDecodeError as exc:
+        raise EncoderLoadError(f"sponge encoder checkpoint {cfg_file}: invalid JSON ({exc})") from exc
+    if saved.get("type") != "adaptive_wiping":
+        raise EncoderLoadError(
+            f"sponge encoder checkpoint {root}: config type is {saved.get('type')!r}, expected 'adaptive_wiping'"
+        )
+    for key in ("exploration_length", "exploration_channels", "vae_frame_hidden", "latent_dim"):
+        if saved.get(key) != getattr(config, key):
+            raise EncoderLoadError(
+                f"sponge encoder checkpoint {root}: {key}={saved.get(key)} but this policy has {getattr(config, key)}"
+            )
+    try:
+        state = load_file(str(weights))
+    except (SafetensorError, OSError, ValueError) as exc:
+        raise EncoderLoadError(
+            f"sponge encoder weights {weights} are unreadable (truncated or corrupt?): {exc}"
+        ) from exc
+    vae = {k[len(VAE_PREFIX) :]: v for k, v in state.items() if k.startswith(VAE_PREFIX)}
+    if not vae:
+        raise EncoderLoadError(f"sponge encoder weights {weights} hold no '{VAE_PREFIX}*' tensors")
+    return vae
+
+
+class AdaptiveWipingPolicy(PreTrainedPolicy):
+    config_class = AdaptiveWipingConfig
+    name = "adaptive_wiping"
+
+    @classmethod
+    def from_pretrained(cls, pretrained_name_or_path, *args, config=None, **kwargs):
+        """As LeRobot's, but the config always knows it is being restored, so ``__init__`` neither fetches
+        the encoder again (the checkpoint has it) nor refits statistics (the checkpoint has them)."""
+        if config is None:
+            config = AdaptiveWipingConfig.from_pretrained(
+                pretrained_name_or_path,
+                **{
+                    k: kwargs[k]
+                    for k in (
+                        "force_download",
+                        "resume_download",
+                        "proxies",
+                        "token",
+                        "cache_dir",
+                        "local_files_only",
+                        "revision",
+                    )
+                    if k in kwargs
+                },
+            )
+        if config.pretrained_path is None:
+            config.pretrained_path = str(pretrained_name_or_path)
+        return super().from_pretrained(pretrained_name_or_path, *args, config=config, **kwargs)
+
+    def __init__(self, config: AdaptiveWipingConfig, dataset_stats: dict | None = None, dataset_meta=None, **kwargs):
+        super().__init__(config)
+        config.validate_features()
+        self.config = config
+        c = config
+        self.sponge_vae = SpongeVAE(
+            c.exploration_length,
+            c.exploration_channels,
+            c.vae_frame_hidden,
+            c.latent_dim,
+            c.vae_dropout,
+            c.normalization_range,
+            c.exploration_filter_cutoff_hz,
+        )
+        self.trajectory = TrajectoryDecoder(c.latent_dim, c.num_waypoints, c.trajectory_dropout)
+        self.ft_loop = FTLoop(
+            6 if c.ft_inputs == "all" else 1,
+            c.tcn_layers,
+            c.tcn_channels,
+            c.tcn_kernel_size,
+            c.tcn_dropout,
+            c.ft_latent_dim,
+            c.latent_dim,
+            c.height_hidden,
+            c.height_dropout,
+        )
+        self.ft_norm = RangeNormalizer(6, *c.normalization_range)
+        self.action_norm = RangeNormalizer(3, *c.normalization_range)
+        self.ft_filter = CausalFilter(c.ft_filter_order, c.ft_filter_cutoff_hz, c.control_hz)
+        self.register_buffer("train_steps", torch.zeros((), dtype=torch.long))  # KL warm-up; survives resume
+
+        fresh = c.pretrained_path is None  # a saved policy restores everything from its own safetensors
+        if fresh:
+            if dataset_meta is not None and c.mode == "policy" and not math.isclose(dataset_meta.fps, c.control_hz):
+                raise ValueError(
+                    f"policy.control_hz={c.control_hz} but the dataset's fps is {dataset_meta.fps}: "
+                    f"pass --policy.control_hz={dataset_meta.fps}"
+                )
+            if c.mode == "policy":
+                if not c.sponge_encoder_path:
+                    raise ValueError("policy mode needs policy.sponge_encoder_path: the pre-training checkpoint")
+                self.sponge_vae.load_state_dict(load_encoder_state(c.sponge_encoder_path, c))
+            self._fit_normalizers(dataset_stats)
+        if c.mode == "policy":
+            self.sponge_vae.requires_grad_(False)
+        self.nan_readings = 0
+        self.reset()
+
+    # ---- statistics --------------------------------------------------------------------------------------
+    def _fit_normalizers(self, stats: dict | None) -> None:
+        c = self.config
+        if stats is None:
+            logger.warning("adaptive_wiping: no dataset statistics; normalisers keep their defaults")
+            return
+        ft = stats.get(OBS_FT)
+        if ft is None:
+            raise ValueError(f"dataset statistics lack {OBS_FT!r}; got {sorted(stats)}")
+        if c.mode == "pretrain":
+            self.sponge_vae.normalizer.fit(ft["min"], ft["max"])
+            return
+        if c.ft_normalization_source == "exploration":
+            self.ft_norm.fit(self.sponge_vae.normalizer.minimum, self.sponge_vae.normalizer.maximum)
+        else:
+            self.ft_norm.fit(ft["min"], ft["max"])
+        if ACTION not in stats:
+            raise ValueError(f"dataset statistics lack {ACTION!r}")
+        self.action_norm.fit(stats[ACTION]["min"], stats[ACTION]["max"])
+
+    # ---- LeRobot API -------------------------------------------------------------------------------------
+    def get_optim_params(self):
+        return [p for p in self.parameters() if p.requires_grad]
+
+    def reset(self) -> None:
+        self._queue = None  # (B, ft_history, 6) raw FT readings
+        self._latent = None
+        self._waypoints = None  # (B, num_waypoints, 2) metres
+        self._step = 0
+        self._last_good_ft = None
+
+    def _dz_normalised(self, history_raw: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
+        c = self.config
+        h = self.ft_norm(history_raw, clip=c.clip_inputs)
+        window = self.ft_filter(h)[:, -c.ft_window :]
+        if c.ft_inputs == "normal":
+            window = window[..., 2:3]
+        dz = self.ft_loop(window, z)
+        lo, hi = c.normalization_range
+        return dz.clamp(lo, hi) if c.clip_output else dz
+
+    def _unnormalise_dz(self, dz_norm: torch.Tensor) -> torch.Tensor:
+        full = torch.zeros(dz_norm.shape[0], 3, dtype=dz_norm.dtype, device=dz_norm.device)
+        full[:, 2] = dz_norm
+        return self.action_norm.inverse(full)[:, 2]
+
+    def forward(self, batch: dict, reduction: str = "mean"):
+        if self.config.mode == "pretrain":
+            return self._forward_pretrain(batch)
+        return self._forward_policy(batch)
+
+    def _forward_pretrain(self, batch: dict):
+        c = self.config
+        x = batch[OBS_FT]
+        if x.dim() != 3 or x.shape[1:] != (c.exploration_length, c.exploration_channels):
+            raise ValueError(
+                f"pre-training expects {OBS_FT} windows of shape (B, {c.exploration_length}, "
+                f"{c.exploration_channels}), got {tuple(x.shape)}: is this an exploration dataset?"
+            )
+        pad = batch.get(f"{OBS_FT}_is_pad")
+        keep = ~pad.any(dim=1) if pad is not None else torch.ones(x.shape[0], dtype=torch.bool, device=x.device)
+        x_norm = self.sponge_vae.preprocess(x[keep])
+        recon, mean, logvar = self.sponge_vae(x_norm)
+        mse = F.mse_loss(recon, x_norm)
+        kl = kl_divergence(mean, logvar).mean()
+        if c.vae_kl_reduction == "mean":
+            kl = kl / c.latent_dim
+        elif c.vae_kl_reduction == "per_element":
+            kl = kl / (c.exploration_length * c.exploration_channels)
+        warm = 1.0 if c.vae_kl_warmup_steps == 0 else min(1.0, float(self.train_steps) / c.vae_kl_warmup_steps)
+        if self.training:
+            self.train_steps += 1
+        beta = c.vae_beta * warm
+        loss = mse + beta * kl
+        return loss, {"recon_mse": float(mse), "kl": float(kl), "beta": beta}
+
+    def _forward_policy(self, batch: dict):
+        c = self.config
+        for key in (OBS_EXPLORATION, OBS_FT_HISTORY, ACTION):
+            if key not in batch:
+                raise KeyError(
+                    f"adaptive_wiping training needs {key!r} in the batch (a demonstration dataset "
+                    f"made by adaptive-wiping-data); got {sorted(batch)}"
+                )
+        with torch.no_grad():
+            self.sponge_vae.eval()
+            z = self.sponge_vae.latent_mean(batch[OBS_EXPLORATION])
+        history = batch[OBS_FT_HISTORY][:, -c.ft_history :]
+        target = self.action_norm(batch[ACTION])
+        dz_pred = self._dz_normalised(history, z)
+        height_loss = F.mse_loss(dz_pred, target[:, 2])
+        loss = height_loss
+        info = {"height_loss": float(height_loss)}
+        # Trajectory decoder: a frame at t = k * waypoint_period_s supervises waypoint k.
+        if "timestamp" in batch:
+            k = batch["timestamp"].reshape(-1).double() / c.waypoint_period_s
+            on_grid = ((k - k.round()).abs() < 1e-3) & (k.round() < c.num_waypoints)
+            if on_grid.any():
+                idx = k.round().long()[on_grid]
+                waypoints = self.trajectory(z[on_grid])
+                pred = waypoints[torch.arange(len(idx)), idx]
+                traj_loss = F.mse_loss(pred, target[on_grid, :2])
+                loss = loss + c.trajectory_loss_weight * traj_loss
+                info["trajectory_loss"] = float(traj_loss)
+        return loss, info
+
+    @torch.no_grad()
+    def predict_action_chunk(self, batch: dict) -> torch.Tensor:
+        return self.select_action(batch)[:, None]
+
+    def _sanitise(self, ft: torch.Tensor) -> torch.Tensor:
+        """Non-finite FT readings never reach the network: hold the last good reading (zeros at first)."""
+        bad = ~torch.isfinite(ft).all(dim=-1)
+        if bad.any():
+            self.nan_readings += int(bad.sum())
+            held = self._last_good_ft if self._last_good_ft is not None else torch.zeros_like(ft)
+            ft = torch.where(bad[:, None], held, ft)
+            logger.warning(
+                "adaptive_wiping: %d non-finite FT reading(s) held (total %d)", int(bad.sum()), self.nan_readings
+            )
+        self._last_good_ft = ft.clone()
+        return ft
+
+    @torch.no_grad()
+    def select_action(self, batch: dict) -> torch.Tensor:
+        c = self.config
+        for key in (OBS_FT, OBS_EXPLORATION):
+            if key not in batch:
+                raise KeyError(f"adaptive_wiping.select_action needs observation {key!r}; got {sorted(batch)}")
+        ft = batch[OBS_FT]
+        if ft.dim() != 2 or ft.shape[-1] != 6:
+            raise ValueError(f"{OBS_FT} must have shape (B, 6), got {tuple(ft.shape)}")
+        ft = self._sanitise(ft.float())
+        if self._queue is None:
+            exploration = batch[OBS_EXPLORATION].float()
+            if exploration.shape[1:] != (c.exploration_length, c.exploration_channels):
+                raise ValueError(
+                    f"{OBS_EXPLORATION} must have shape (B, {c.exploration_length}, "
+                    f"{c.exploration_channels}), got {tuple(exploration.shape)}"
+                )
+            if not torch.isfinite(exploration).all():
+                exploration = torch.nan_to_num(exploration, nan=0.0, posinf=0.0, neginf=0.0)
+                logger.warning("adaptive_wiping: non-finite values in the exploration were zeroed")
+            self._latent = self.sponge_vae.latent_mean(exploration)
+            norm_xy = self.trajectory(self._latent)  # (B, K, 2) normalised
+            full = torch.zeros(*norm_xy.shape[:2], 3, dtype=norm_xy.dtype, device=norm_xy.device)
+            full[..., :2] = norm_xy
+            self._waypoints = self.action_norm.inverse(full)[..., :2]
+            self._queue = ft[:, None].repeat(1, c.ft_history, 1)
+        else:
+            self._queue = torch.cat([self._queue[:, 1:], ft[:, None]], dim=1)
+        dz = self._unnormalise_dz(self._dz_normalised(self._queue, self._latent))
+        dz = dz.clamp(-c.max_dz, c.max_dz)
+        pressing = -ft[:, 2]
+        dz = torch.where(pressing > c.max_press_force, torch.full_like(dz, c.retract_dz), dz)  # force guard
+        xy = self._planar_target(self._step).clamp(-c.workspace_xy, c.workspace_xy)
+        self._step += 1
+        return torch.cat([xy, dz[:, None]], dim=-1)
+
+    def _planar_target(self, step: int) -> torch.Tensor:
+        c = self.config
+        k = step / (c.control_hz * c.waypoint_period_s)
+        k0 = min(int(math.floor(k)), c.num_waypoints - 1)
+        k1 = min(k0 + 1, c.num_waypoints - 1)
+        frac = min(max(k - k0, 0.0), 1.0)
+        return (1 - frac) * self._waypoints[:, k0] + frac * self._waypoints[:, k1]
+
+    # ---- analysis helpers -----------------------------------------------------------------------------
+    @torch.no_grad()
+    def sponge_latent(self, exploration: torch.Tensor | np.ndarray) -> torch.Tensor:
+        x = torch.as_tensor(np.asarray(exploration, dtype=np.float32))
+        if x.dim() == 2:
+            x = x[None]
+        return self.sponge_vae.latent_mean(x)

@@ -1,0 +1,328 @@
+"""The adaptive_wiping policy: shapes, learning, save/load, deployment behaviour, bad input, lerobot CLIs."""
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from lerobot_adaptive_wiping import AdaptiveWipingConfig
+from lerobot_adaptive_wiping.modeling_adaptive_wiping import AdaptiveWipingPolicy, EncoderLoadError
+
+REPO = Path(__file__).resolve().parents[1]
+DEMOS = REPO / "datasets" / "demos_normal_10hz"
+
+
+def features(mode):
+    from lerobot.configs import FeatureType, PolicyFeature
+
+    inputs = {"observation.force_torque": PolicyFeature(FeatureType.STATE, (6,))}
+    if mode == "policy":
+        inputs["observation.exploration"] = PolicyFeature(FeatureType.STATE, (400, 6))
+        inputs["observation.ft_history"] = PolicyFeature(FeatureType.STATE, (20, 6))
+    return inputs, {"action": PolicyFeature(FeatureType.ACTION, (3,))}
+
+
+def exploration_stats(n=16, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.normal(0, 5, (n, 400, 6)).astype(np.float32)
+
+
+@pytest.fixture(scope="module")
+def encoder_dir(tmp_path_factory):
+    """A small pre-trained encoder: the VAE fitted for a few hundred steps on simulated explorations."""
+    from gym_adaptive_wiping.simulation import WipingSimulation
+    from gym_adaptive_wiping.sponges import SpongeRanges
+
+    sim, rng = WipingSimulation(), np.random.default_rng(0)
+    x = torch.as_tensor(np.stack([sim.explore(SpongeRanges.scene().sample(rng)) for _ in range(48)]))
+    inputs, outputs = features("pretrain")
+    cfg = AdaptiveWipingConfig(mode="pretrain", device="cpu", input_features=inputs, output_features=outputs)
+    stats = {"observation.force_torque": {"min": x.amin(dim=(0, 1)).numpy(), "max": x.amax(dim=(0, 1)).numpy()}}
+    policy = AdaptiveWipingPolicy(cfg, dataset_stats=stats)
+    opt = torch.optim.Adam(policy.get_optim_params(), lr=3e-3)
+    losses = []
+    policy.train()
+    for _ in range(300):
+        loss, info = policy.forward({"observation.force_torque": x})
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(info["recon_mse"])
+    out = tmp_path_factory.mktemp("enc") / "pretrained_model"
+    policy.save_pretrained(out)
+    return out, losses, x
+
+
+def make_policy(encoder, **overrides):
+    from lerobot.datasets.lerobot_dataset import LeRobotDatasetMetadata
+
+    meta = LeRobotDatasetMetadata("local/demos", root=DEMOS)
+    inputs, outputs = features("policy")
+    cfg = AdaptiveWipingConfig(
+        mode="policy",
+        device="cpu",
+        sponge_encoder_path=str(encoder),
+        input_features=inputs,
+        output_features=outputs,
+        **overrides,
+    )
+    return AdaptiveWipingPolicy(cfg, dataset_stats=meta.stats, dataset_meta=meta)
+
+
+def demo_batches(batch_size=64):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset("local/demos", root=DEMOS)
+    return torch.utils.data.DataLoader(
+        ds, batch_size=batch_size, shuffle=True, generator=torch.Generator().manual_seed(0)
+    )
+
+
+def test_vae_pretraining_loss_falls(encoder_dir):
+    _, losses, _ = encoder_dir
+    assert np.mean(losses[-20:]) < 0.5 * np.mean(losses[:20])
+
+
+def test_policy_losses_fall_and_fit_the_demonstrations(encoder_dir):
+    torch.manual_seed(0)
+    policy = make_policy(encoder_dir[0])
+    assert not any(p.requires_grad for p in policy.sponge_vae.parameters()), "the encoder must be frozen"
+    frozen = {k: v.clone() for k, v in policy.sponge_vae.state_dict().items()}
+    opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
+    policy.train()
+    history = {"height_loss": [], "trajectory_loss": []}
+    for _epoch in range(12):
+        for batch in demo_batches():
+            loss, info = policy.forward(batch)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            for k in history:
+                if k in info:
+                    history[k].append(info[k])
+    for k, values in history.items():
+        assert np.mean(values[-10:]) < 0.5 * np.mean(values[:10]), (k, values[:3], values[-3:])
+    # fits: predicted dz explains the labels on the training set
+    policy.eval()
+    batch = next(iter(demo_batches(800)))
+    with torch.no_grad():
+        z = policy.sponge_vae.latent_mean(batch["observation.exploration"])
+        pred = policy._dz_normalised(batch["observation.ft_history"], z)
+    target = policy.action_norm(batch["action"])[:, 2]
+    r2 = 1 - ((pred - target) ** 2).mean() / target.var()
+    assert r2 > 0.6, f"dz fit R^2={float(r2):.2f}"
+    assert all(torch.equal(v, policy.sponge_vae.state_dict()[k]) for k, v in frozen.items())
+
+
+def test_forward_and_backward_shapes(encoder_dir):
+    policy = make_policy(encoder_dir[0])
+    batch = next(iter(demo_batches(8)))
+    loss, info = policy.forward(batch)
+    assert loss.dim() == 0 and torch.isfinite(loss)
+    loss.backward()
+    assert all(p.grad is not None for p in policy.ft_loop.parameters())
+
+
+def _observation(ft, exploration):
+    return {
+        "observation.force_torque": torch.as_tensor(ft, dtype=torch.float32)[None],
+        "observation.exploration": torch.as_tensor(exploration, dtype=torch.float32)[None],
+        "observation.state": torch.zeros(1, 3),
+    }
+
+
+def test_save_and_load_round_trip_gives_identical_actions(encoder_dir, tmp_path):
+    policy = make_policy(encoder_dir[0])
+    policy.eval()
+    policy.save_pretrained(tmp_path / "ckpt")
+    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == ["config.json", "model.safetensors"]
+    loaded = AdaptiveWipingPolicy.from_pretrained(tmp_path / "ckpt")
+    loaded.eval()
+    exploration = encoder_dir[2][0].numpy()
+    rng = np.random.default_rng(0)
+    for p in (policy, loaded):
+        p.reset()
+    for _ in range(12):
+        ft = rng.normal(0, 3, 6)
+        a, b = policy.select_action(_observation(ft, exploration)), loaded.select_action(_observation(ft, exploration))
+        assert torch.equal(a, b) and a.shape == (1, 3)
+
+
+def test_force_guard_and_dz_bound(encoder_dir):
+    policy = make_policy(encoder_dir[0], max_press_force=20.0, retract_speed=0.02, max_normal_speed=0.04)
+    policy.eval()
+    exploration = encoder_dir[2][0].numpy()
+    policy.reset()
+    for ft_z in (0.0, -5.0, -10.0):
+        a = policy.select_action(_observation([0, 0, ft_z, 0, 0, 0], exploration))
+        assert abs(float(a[0, 2])) <= 0.004 + 1e-9
+    a = policy.select_action(_observation([0, 0, -45.0, 0, 0, 0], exploration))  # pressing 45 N > 20 N
+    assert math.isclose(float(a[0, 2]), 0.002, rel_tol=1e-6)
+
+
+def test_nan_reading_gives_a_safe_action_with_a_warning(encoder_dir, caplog):
+    policy = make_policy(encoder_dir[0])
+    policy.eval()
+    exploration = encoder_dir[2][0].numpy()
+    policy.reset()
+    first = policy.select_action(_observation([0, 0, -3.0, 0, 0, 0], exploration))
+    with caplog.at_level("WARNING"):
+        a = policy.select_action(_observation([np.nan] * 6, exploration))
+    assert torch.isfinite(a).all() and policy.nan_readings == 1
+    assert "non-finite FT reading" in caplog.text
+    assert first.shape == a.shape
+
+
+def test_reset_clears_the_queue(encoder_dir):
+    policy = make_policy(encoder_dir[0])
+    policy.eval()
+    exploration = encoder_dir[2][0].numpy()
+    policy.reset()
+    a1 = [policy.select_action(_observation([0, 0, -2.0 * i, 0, 0, 0], exploration)) for i in range(4)]
+    policy.reset()
+    a2 = [policy.select_action(_observation([0, 0, -2.0 * i, 0, 0, 0], exploration)) for i in range(4)]
+    assert all(torch.equal(x, y) for x, y in zip(a1, a2, strict=True))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"mode": "finetune"}, "mode must be one of"),
+        ({"ft_window": 0}, "ft_window must be a positive integer, got 0"),
+        ({"ft_window": 30}, "must not exceed ft_history"),
+        ({"vae_dropout": 1.5}, "vae_dropout must be in"),
+        ({"ft_filter_cutoff_hz": 9.0, "control_hz": 10.0}, "ft_filter_cutoff_hz=9.0 must be in"),
+        ({"ft_inputs": "torque"}, "ft_inputs must be one of"),
+        ({"max_normal_speed": -1.0}, "max_normal_speed must be a positive finite number, got -1.0"),
+        ({"vae_kl_reduction": "max"}, "vae_kl_reduction must be one of"),
+    ],
+)
+def test_bad_config_values_are_rejected_with_the_value(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        AdaptiveWipingConfig(**kwargs)
+
+
+def test_missing_observation_key_is_named(encoder_dir):
+    policy = make_policy(encoder_dir[0])
+    policy.eval()
+    with pytest.raises(KeyError, match="observation.exploration"):
+        policy.select_action({"observation.force_torque": torch.zeros(1, 6)})
+    with pytest.raises(ValueError, match=r"observation.force_torque must have shape \(B, 6\)"):
+        policy.select_action(
+            {"observation.force_torque": torch.zeros(1, 5), "observation.exploration": torch.zeros(1, 400, 6)}
+        )
+
+
+def test_missing_features_in_the_dataset_are_named():
+    inputs, outputs = features("policy")
+    del inputs["observation.exploration"]
+    with pytest.raises(ValueError, match="needs the input feature 'observation.exploration'"):
+        AdaptiveWipingPolicy(
+            AdaptiveWipingConfig(mode="policy", input_features=inputs, output_features=outputs, sponge_encoder_path="x")
+        )
+
+
+def test_bad_encoder_checkpoints_are_rejected_clearly(encoder_dir, tmp_path):
+    good = encoder_dir[0]
+    truncated = tmp_path / "truncated"
+    shutil.copytree(good, truncated)
+    data = (truncated / "model.safetensors").read_bytes()
+    (truncated / "model.safetensors").write_bytes(data[: len(data) // 2])
+    with pytest.raises(EncoderLoadError, match="unreadable"):
+        make_policy(truncated)
+    other = tmp_path / "other_type"
+    shutil.copytree(good, other)
+    cfg = json.loads((other / "config.json").read_text())
+    cfg["type"] = "act"
+    (other / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(EncoderLoadError, match="config type is 'act'"):
+        make_policy(other)
+    mismatch = tmp_path / "mismatch"
+    shutil.copytree(good, mismatch)
+    cfg = json.loads((mismatch / "config.json").read_text())
+    cfg["latent_dim"] = 7
+    (mismatch / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(EncoderLoadError, match="latent_dim=7 but this policy has 5"):
+        make_policy(mismatch)
+    with pytest.raises(EncoderLoadError, match="neither a local checkpoint folder"):
+        make_policy(tmp_path / "does_not_exist")
+
+
+def test_checkpoint_whose_weights_do_not_match_its_config_is_rejected(encoder_dir, tmp_path):
+    policy = make_policy(encoder_dir[0])
+    policy.save_pretrained(tmp_path / "ckpt")
+    cfg = json.loads((tmp_path / "ckpt" / "config.json").read_text())
+    cfg["tcn_channels"] = 32
+    (tmp_path / "ckpt" / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(RuntimeError, match="size mismatch"):
+        AdaptiveWipingPolicy.from_pretrained(tmp_path / "ckpt", strict=True)
+
+
+def _cli(args, timeout=600):
+    env = {"HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl", "PATH": str(Path(sys.executable).parent) + ":/usr/bin:/bin"}
+    import os
+
+    env = {**os.environ, **env}
+    return subprocess.run(args, cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.slow
+def test_lerobot_train_both_stages_and_lerobot_eval(tmp_path):
+    """lerobot-train (pre-training on generated explorations, then policy training on the shipped demos)
+    and lerobot-eval, unchanged, with no extra flags."""
+    from lerobot_adaptive_wiping.data import generate
+
+    bin_dir = Path(sys.executable).parent
+    expl = tmp_path / "expl"
+    generate.generate_exploration(expl, "local/expl", generate.ExplorationJob(seed=0), num_episodes=12, num_workers=2)
+    r = _cli(
+        [
+            str(bin_dir / "lerobot-train"),
+            "--config_path=configs/pretrain_sponge_vae.json",
+            f"--dataset.root={expl}",
+            "--steps=20",
+            "--save_freq=20",
+            f"--output_dir={tmp_path / 'pre'}",
+        ]
+    )
+    assert r.returncode == 0, r.stderr[-3000:]
+    encoder = tmp_path / "pre" / "checkpoints" / "last" / "pretrained_model"
+    r = _cli(
+        [
+            str(bin_dir / "lerobot-train"),
+            "--config_path=configs/train_policy_10hz.json",
+            f"--policy.sponge_encoder_path={encoder}",
+            "--steps=20",
+            "--save_freq=20",
+            "--batch_size=32",
+            f"--output_dir={tmp_path / 'pol'}",
+        ]
+    )
+    assert r.returncode == 0, r.stderr[-3000:]
+    ckpt = tmp_path / "pol" / "checkpoints" / "last" / "pretrained_model"
+    assert (ckpt / "model.safetensors").is_file() and (ckpt / "policy_preprocessor.json").is_file()
+    metrics = tmp_path / "eval" / "metrics.jsonl"
+    r = _cli(
+        [
+            str(bin_dir / "lerobot-eval"),
+            f"--policy.path={ckpt}",
+            "--env.type=adaptive_wiping",
+            "--eval.n_episodes=1",
+            "--eval.batch_size=1",
+            "--env.episode_length_s=3",
+            "--policy.device=cpu",
+            f"--env.metrics_path={metrics}",
+            f"--output_dir={tmp_path / 'eval'}",
+        ]
+    )
+    assert r.returncode == 0, r.stderr[-3000:]
+    info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
+    assert info["overall"]["n_episodes"] == 1
+    line = json.loads(metrics.read_text().splitlines()[0])
+    assert line["episode_steps"] == 30 and 0.0 <= line["contact_ratio"] <= 1.0
