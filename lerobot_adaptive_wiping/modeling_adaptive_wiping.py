@@ -80,9 +80,40 @@ def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[
     return vae
 
 
+MODEL_CARD_SECTION = """
+
+## adaptive_wiping
+
+This policy implements Tsuji, Coronado, Osorio, Venture: *Adaptive Wiping: Adaptive contact-rich manipulation
+through few-shot imitation learning with Force-Torque feedback and pre-trained object representations*, as a
+LeRobot plugin (`pip install lerobot_policy_adaptive_wiping`; LeRobot discovers it automatically).
+
+* Training stage: `{mode}`; trained on `{dataset}`.
+* Sponge encoder (frozen VAE, pre-trained on simulated exploratory FT trajectories): `{encoder}`. Its weights
+  and normalisation statistics are part of this checkpoint's `model.safetensors`.
+* Control rate {hz} Hz; FT window {window}; TCN {layers} layers x {channels} channels.
+* Evaluate with `lerobot-eval --policy.path=<this repo> --env.type=adaptive_wiping`.
+"""
+
+
 class AdaptiveWipingPolicy(PreTrainedPolicy):
     config_class = AdaptiveWipingConfig
     name = "adaptive_wiping"
+
+    def generate_model_card(self, dataset_repo_id, model_type, license, tags, cfg=None, dataset_meta=None):
+        """LeRobot's card, plus the paper, the datasets and the encoder this policy was built from."""
+        card = super().generate_model_card(dataset_repo_id, model_type, license, tags, cfg, dataset_meta)
+        c = self.config
+        card.text += MODEL_CARD_SECTION.format(
+            mode=c.mode,
+            dataset=dataset_repo_id,
+            encoder=c.sponge_encoder_path or "(trained here)",
+            hz=c.control_hz,
+            window=c.ft_window,
+            layers=c.tcn_layers,
+            channels=c.tcn_channels,
+        )
+        return card
 
     @classmethod
     def from_pretrained(cls, pretrained_name_or_path, *args, config=None, **kwargs):

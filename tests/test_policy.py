@@ -39,6 +39,7 @@ def encoder_dir(tmp_path_factory):
     from gym_adaptive_wiping.simulation import WipingSimulation
     from gym_adaptive_wiping.sponges import SpongeRanges
 
+    torch.manual_seed(0)
     sim, rng = WipingSimulation(), np.random.default_rng(0)
     x = torch.as_tensor(np.stack([sim.explore(SpongeRanges.scene().sample(rng)) for _ in range(48)]))
     inputs, outputs = features("pretrain")
@@ -89,33 +90,51 @@ def test_vae_pretraining_loss_falls(encoder_dir):
     assert np.mean(losses[-20:]) < 0.5 * np.mean(losses[:20])
 
 
+def _full_batch_losses(policy, batch):
+    """Eval-mode (no dropout) height and trajectory losses over the whole dataset."""
+    policy.eval()
+    with torch.no_grad():
+        _, info = policy.forward(batch)
+    policy.train()
+    return info["height_loss"], info["trajectory_loss"]
+
+
 def test_policy_losses_fall_and_fit_the_demonstrations(encoder_dir):
     torch.manual_seed(0)
     policy = make_policy(encoder_dir[0])
     assert not any(p.requires_grad for p in policy.sponge_vae.parameters()), "the encoder must be frozen"
     frozen = {k: v.clone() for k, v in policy.sponge_vae.state_dict().items()}
-    opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
+    everything = next(iter(demo_batches(800)))
+    height0, traj0 = _full_batch_losses(policy, everything)
+    # a larger step for the single linear trajectory layer so that 12 epochs reach its floor (a fit test,
+    # not the paper's schedule, which the main job runs)
+    opt = torch.optim.Adam(
+        [{"params": policy.ft_loop.parameters(), "lr": 1e-3}, {"params": policy.trajectory.parameters(), "lr": 2e-2}]
+    )
     policy.train()
-    history = {"height_loss": [], "trajectory_loss": []}
     for _epoch in range(12):
         for batch in demo_batches():
-            loss, info = policy.forward(batch)
+            loss, _ = policy.forward(batch)
             opt.zero_grad()
             loss.backward()
             opt.step()
-            for k in history:
-                if k in info:
-                    history[k].append(info[k])
-    for k, values in history.items():
-        assert np.mean(values[-10:]) < 0.5 * np.mean(values[:10]), (k, values[:3], values[-3:])
+    height, traj = _full_batch_losses(policy, everything)
+    assert height < 0.5 * height0 and traj < 0.5 * traj0, (height0, height, traj0, traj)
+    # The trajectory decoder sees one sponge (a constant latent): the best it can do is the per-waypoint mean
+    # of the demonstrations, whose MSE is the floor.
+    target = policy.action_norm(everything["action"])[:, :2]
+    k = (everything["timestamp"] / 0.4).round().long()
+    on_grid = ((everything["timestamp"] / 0.4 - k).abs() < 1e-3) & (k < 25)
+    means = torch.stack([target[on_grid & (k == i)].mean(dim=0) for i in range(25)])
+    floor = float(((target[on_grid] - means[k[on_grid]]) ** 2).mean())
+    assert traj < 1.3 * floor + 1e-3, (traj, floor)
     # fits: predicted dz explains the labels on the training set
     policy.eval()
-    batch = next(iter(demo_batches(800)))
     with torch.no_grad():
-        z = policy.sponge_vae.latent_mean(batch["observation.exploration"])
-        pred = policy._dz_normalised(batch["observation.ft_history"], z)
-    target = policy.action_norm(batch["action"])[:, 2]
-    r2 = 1 - ((pred - target) ** 2).mean() / target.var()
+        z = policy.sponge_vae.latent_mean(everything["observation.exploration"])
+        pred = policy._dz_normalised(everything["observation.ft_history"], z)
+    dz = policy.action_norm(everything["action"])[:, 2]
+    r2 = 1 - ((pred - dz) ** 2).mean() / dz.var()
     assert r2 > 0.6, f"dz fit R^2={float(r2):.2f}"
     assert all(torch.equal(v, policy.sponge_vae.state_dict()[k]) for k, v in frozen.items())
 
@@ -326,3 +345,14 @@ def test_lerobot_train_both_stages_and_lerobot_eval(tmp_path):
     assert info["overall"]["n_episodes"] == 1
     line = json.loads(metrics.read_text().splitlines()[0])
     assert line["episode_steps"] == 30 and 0.0 <= line["contact_ratio"] <= 1.0
+
+
+def test_model_card_names_the_paper_the_dataset_and_the_encoder(encoder_dir, monkeypatch):
+    from huggingface_hub.repocard import RepoCard
+
+    monkeypatch.setattr(RepoCard, "validate", lambda self, repo_type=None: None)  # the Hub's validator is online
+    policy = make_policy(encoder_dir[0])
+    card = policy.generate_model_card("me/adaptive_wiping_demos", "adaptive_wiping", None, ["force-torque"])
+    text = str(card)
+    assert "Adaptive Wiping" in text and "me/adaptive_wiping_demos" in text
+    assert str(encoder_dir[0]) in text and "lerobot-eval --policy.path" in text

@@ -17,6 +17,8 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 from scipy import signal
 
+from .specs import resolve
+
 SAMPLE_HZ = 100.0
 
 
@@ -82,19 +84,8 @@ SENSOR_PRESETS: dict[str, FTSensorParams] = {
 
 
 def get_sensor(spec: str | dict | FTSensorParams) -> FTSensorParams:
-    if isinstance(spec, FTSensorParams):
-        return spec
-    if isinstance(spec, str):
-        if spec not in SENSOR_PRESETS:
-            raise ValueError(f"unknown sensor {spec!r}; expected one of {sorted(SENSOR_PRESETS)} or a parameter dict")
-        return SENSOR_PRESETS[spec]
-    if isinstance(spec, dict):
-        known = {f.name for f in fields(FTSensorParams)}
-        unknown = set(spec) - known
-        if unknown:
-            raise ValueError(f"unknown sensor parameter(s) {sorted(unknown)}; expected keys from {sorted(known)}")
-        return FTSensorParams(**spec)
-    raise TypeError(f"sensor must be a preset name, a dict or FTSensorParams, got {type(spec).__name__}")
+    """A sensor model from a preset name, a parameter dict or FTSensorParams."""
+    return resolve(spec, FTSensorParams, SENSOR_PRESETS, "sensor")
 
 
 class FTSensor:

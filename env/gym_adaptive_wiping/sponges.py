@@ -15,6 +15,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .specs import resolve
+
 # solimp (dmin, dmax, width, midpoint, power): dmin/dmax as robosuite's wiping tool, width per sponge.
 SOLIMP_DMIN = 0.2
 SOLIMP_DMAX = 0.9
@@ -92,22 +94,7 @@ NAMED_SPONGES: dict[str, SpongeParams] = {
 
 def get_sponge(spec: str | dict | SpongeParams) -> SpongeParams:
     """A sponge from a name, a parameter dict or SpongeParams; a clear error for anything else."""
-    if isinstance(spec, SpongeParams):
-        return spec
-    if isinstance(spec, str):
-        if spec not in NAMED_SPONGES:
-            raise ValueError(f"unknown sponge {spec!r}; expected one of {sorted(NAMED_SPONGES)} or a parameter dict")
-        return NAMED_SPONGES[spec]
-    if isinstance(spec, dict):
-        allowed = {"stiffness", "friction", "width", "damping", "name"}
-        unknown = set(spec) - allowed
-        if unknown:
-            raise ValueError(f"unknown sponge parameter(s) {sorted(unknown)}; expected keys from {sorted(allowed)}")
-        missing = {"stiffness", "friction"} - set(spec)
-        if missing:
-            raise ValueError(f"sponge parameters missing {sorted(missing)}; got {spec}")
-        return SpongeParams(**spec)
-    raise TypeError(f"sponge must be a name, a dict or SpongeParams, got {type(spec).__name__}")
+    return resolve(spec, SpongeParams, NAMED_SPONGES, "sponge", required=("stiffness", "friction"))
 
 
 @dataclass(frozen=True)

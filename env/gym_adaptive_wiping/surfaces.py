@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .specs import resolve
+
 FAMILIES = ("table", "wall")
 
 # Nominal task-frame origins in the world (robot base) frame, metres. The table area lies in front of
@@ -108,16 +110,4 @@ NAMED_SURFACES: dict[str, SurfaceSpec] = {
 
 def get_surface(spec: str | dict | SurfaceSpec) -> SurfaceSpec:
     """A surface from a name, a parameter dict or SurfaceSpec; a clear error for anything else."""
-    if isinstance(spec, SurfaceSpec):
-        return spec
-    if isinstance(spec, str):
-        if spec not in NAMED_SURFACES:
-            raise ValueError(f"unknown surface {spec!r}; expected one of {sorted(NAMED_SURFACES)} or a parameter dict")
-        return NAMED_SURFACES[spec]
-    if isinstance(spec, dict):
-        allowed = {"family", "height_offset", "tilt_deg", "name"}
-        unknown = set(spec) - allowed
-        if unknown:
-            raise ValueError(f"unknown surface parameter(s) {sorted(unknown)}; expected keys from {sorted(allowed)}")
-        return SurfaceSpec(**spec)
-    raise TypeError(f"surface must be a name, a dict or SurfaceSpec, got {type(spec).__name__}")
+    return resolve(spec, SurfaceSpec, NAMED_SURFACES, "surface")
