@@ -262,7 +262,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
             self.train_steps += 1
         beta = c.vae_beta * warm
         loss = mse + beta * kl
-        return loss, {"recon_mse": float(mse), "kl": float(kl), "beta": beta}
+        return loss, {"recon_mse": mse.detach().item(), "kl": kl.detach().item(), "beta": beta}
 
     def _forward_policy(self, batch: dict):
         c = self.config
@@ -280,7 +280,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         dz_pred = self._dz_normalised(history, z)
         height_loss = F.mse_loss(dz_pred, target[:, 2])
         loss = height_loss
-        info = {"height_loss": float(height_loss)}
+        info = {"height_loss": height_loss.detach().item()}
         # Trajectory decoder: a frame at t = k * waypoint_period_s supervises waypoint k.
         if "timestamp" in batch:
             k = batch["timestamp"].reshape(-1).double() / c.waypoint_period_s
@@ -291,7 +291,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
                 pred = waypoints[torch.arange(len(idx)), idx]
                 traj_loss = F.mse_loss(pred, target[on_grid, :2])
                 loss = loss + c.trajectory_loss_weight * traj_loss
-                info["trajectory_loss"] = float(traj_loss)
+                info["trajectory_loss"] = traj_loss.detach().item()
         return loss, info
 
     @torch.no_grad()
