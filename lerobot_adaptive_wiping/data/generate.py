@@ -253,33 +253,45 @@ def write_dataset(
     return root
 
 
+def _generate(episode_fn, job, root, repo_id, fps, features, num_episodes, first_episode, num_workers, desc):
+    infos: list[dict] = []
+    indices = range(first_episode, first_episode + num_episodes)
+    episodes = iter_episodes(episode_fn, job, indices, num_workers, desc=desc)
+    write_dataset(root, repo_id, fps, features, episodes, on_episode=lambda ep: infos.append(ep["_info"]))
+    return infos
+
+
 def generate_exploration(
     root, repo_id: str, job: ExplorationJob, num_episodes: int, first_episode: int = 0, num_workers: int = 1
 ) -> list[dict]:
     """Write an exploration dataset; returns per-episode info (sponge, true press force)."""
-    infos: list[dict] = []
-    episodes = iter_episodes(
-        exploration_episode, job, range(first_episode, first_episode + num_episodes), num_workers, desc="exploration"
+    return _generate(
+        exploration_episode,
+        job,
+        root,
+        repo_id,
+        EXPLORATION_FPS,
+        EXPLORATION_FEATURES,
+        num_episodes,
+        first_episode,
+        num_workers,
+        "exploration",
     )
-    write_dataset(
-        root, repo_id, EXPLORATION_FPS, EXPLORATION_FEATURES, episodes, on_episode=lambda ep: infos.append(ep["_info"])
-    )
-    return infos
 
 
 def generate_demonstrations(
     root, repo_id: str, job: DemonstrationJob, num_episodes: int, first_episode: int = 0, num_workers: int = 1
 ) -> list[dict]:
     """Write a demonstration dataset; returns per-episode info (sponge, style, metrics)."""
-    infos: list[dict] = []
-    episodes = iter_episodes(
+    return _generate(
         demonstration_episode,
         job,
-        range(first_episode, first_episode + num_episodes),
+        root,
+        repo_id,
+        job.fps,
+        DEMONSTRATION_FEATURES,
+        num_episodes,
+        first_episode,
         num_workers,
-        desc="demonstrations",
+        "demonstrations",
     )
-    write_dataset(
-        root, repo_id, job.fps, DEMONSTRATION_FEATURES, episodes, on_episode=lambda ep: infos.append(ep["_info"])
-    )
-    return infos
