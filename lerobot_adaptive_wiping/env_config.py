@@ -2,30 +2,19 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 
 import gym_adaptive_wiping  # noqa: F401  (registers the gym ids, also in vector-env worker processes)
 from gym_adaptive_wiping import REGISTERED_TASKS, get_sponge, get_surface
 from gym_adaptive_wiping.sensor import get_sensor
 from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES
+from gym_adaptive_wiping.specs import parse_spec
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 from lerobot.utils.constants import ACTION, OBS_STATE
 
 OBS_FORCE_TORQUE = "observation.force_torque"
 OBS_EXPLORATION = "observation.exploration"
-
-
-def _parse_spec(value: str, what: str):
-    """A name, or a JSON object of parameters (so custom sponges/surfaces work from the CLI)."""
-    text = value.strip()
-    if text.startswith("{"):
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"env.{what}: invalid JSON parameters {value!r}: {exc}") from exc
-    return text
 
 
 @EnvConfig.register_subclass("adaptive_wiping")
@@ -84,24 +73,24 @@ class AdaptiveWipingEnvConfig(EnvConfig):
         if self.task not in REGISTERED_TASKS:
             raise ValueError(f"env.task={self.task!r} is not registered; expected one of {sorted(REGISTERED_TASKS)}")
         if self.sponge and self.sponge != "random":
-            get_sponge(_parse_spec(self.sponge, "sponge"))  # validate early, with the field in the message
+            get_sponge(parse_spec(self.sponge, "env.sponge"))  # validate early, with the field in the message
         if self.surface:
-            get_surface(_parse_spec(self.surface, "surface"))
-        get_sensor(_parse_spec(self.sensor, "sensor"))
+            get_surface(parse_spec(self.surface, "env.surface"))
+        get_sensor(parse_spec(self.sensor, "env.sensor"))
 
     @property
     def gym_kwargs(self) -> dict:
         kwargs = {
             "control_hz": float(self.control_hz if self.control_hz else self.fps),
             "episode_length_s": self.episode_length_s,
-            "sensor": _parse_spec(self.sensor, "sensor"),
+            "sensor": parse_spec(self.sensor, "env.sensor"),
             "metrics_path": self.metrics_path,
             "render_mode": self.render_mode or None,
             "render_width": self.render_width,
             "render_height": self.render_height,
         }
         if self.sponge:
-            kwargs["sponge"] = _parse_spec(self.sponge, "sponge")
+            kwargs["sponge"] = parse_spec(self.sponge, "env.sponge")
         if self.surface:
-            kwargs["surface"] = _parse_spec(self.surface, "surface")
+            kwargs["surface"] = parse_spec(self.surface, "env.surface")
         return kwargs

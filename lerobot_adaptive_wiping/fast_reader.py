@@ -46,9 +46,7 @@ class CachedFrames:
     def __getitem__(self, key):
         if isinstance(key, (int, np.integer)):
             return {c: t[int(key)].clone() for c, t in self.tensors.items()}
-        if isinstance(key, str):
-            return self._hf[key]
-        return self._hf[key]
+        return self._hf[key]  # columns, slices and index lists: the real dataset
 
     def __getattr__(self, name):  # everything else: the real dataset
         return getattr(self._hf, name)

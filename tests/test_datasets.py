@@ -293,3 +293,12 @@ def test_full_exploration_set_regenerates_with_the_recorded_checksum(tmp_path):
     from lerobot_adaptive_wiping.data.features import stats_checksum
 
     assert stats_checksum(LeRobotDatasetMetadata("local/x", root=root).stats) == recorded
+
+
+def test_demos_over_a_json_list_of_custom_sponges(tmp_path):
+    sponges = '[{"stiffness": 450, "friction": 0.6}, {"stiffness": 900, "friction": 1.4, "width": 0.09}]'
+    root = tmp_path / "custom"
+    assert cli(["demos", "--root", str(root), "--num-episodes", "2", "--sponges", sponges, "--num-workers", "1"]) == 0
+    params = columns(load(root), ["sponge_params", "episode_index"])
+    first = {int(e): params["sponge_params"][params["episode_index"] == e][0] for e in (0, 1)}
+    assert first[0][0] == 450 and first[1][0] == 900 and abs(first[1][2] - 0.09) < 1e-6

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import fields
 
 
@@ -23,3 +24,19 @@ def resolve(spec, cls, presets: dict, what: str, required: tuple[str, ...] = ())
             raise ValueError(f"{what} parameters missing {sorted(missing)}; got {spec}")
         return cls(**spec)
     raise TypeError(f"{what} must be a name, a dict or {cls.__name__}, got {type(spec).__name__}")
+
+
+def parse_spec(value, what: str):
+    """A command-line spec: a preset name, or a JSON object of parameters; non-strings pass through.
+
+    ``what`` names the option in the error (e.g. ``"env.sponge"`` or ``"--surface"``).
+    """
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    if text.startswith("{"):
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{what}: invalid JSON parameters {value!r}: {exc}") from exc
+    return text

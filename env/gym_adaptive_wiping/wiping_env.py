@@ -15,7 +15,6 @@ from gymnasium import spaces
 
 from .config import WipingEnvParams, default_config
 from .controller import desired_rotation
-from .scene import TOOL_MASS
 from .sensor import get_sensor
 from .simulation import (
     EXPLORATION_SAMPLES,
@@ -350,8 +349,3 @@ class WipingEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
         super().close()
-
-
-def tool_weight() -> float:
-    """Weight of everything below the FT sensor, N (what the tare removes)."""
-    return TOOL_MASS * 9.81

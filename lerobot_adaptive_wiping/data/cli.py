@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from gym_adaptive_wiping import NAMED_SPONGES, get_sponge, get_surface
 from gym_adaptive_wiping.sensor import get_sensor
+from gym_adaptive_wiping.specs import parse_spec
 
 from .card import render_card, write_card
 from .features import DatasetSchemaError, stats_checksum, validate_dataset
@@ -64,12 +65,6 @@ def _non_negative_int(text: str) -> int:
     return value
 
 
-def _spec(text: str):
-    """A sponge/surface name or a JSON object of parameters."""
-    text = text.strip()
-    return json.loads(text) if text.startswith("{") else text
-
-
 def _check_root(root: Path) -> None:
     if root.exists():
         raise SystemExit(f"error: --root {root} already exists; choose a new folder (nothing was written)")
@@ -78,7 +73,7 @@ def _check_root(root: Path) -> None:
 def _sponge_list(text: str) -> tuple:
     if text == "named":
         return tuple(NAMED_SPONGES)
-    items = tuple(_spec(t) for t in (json.loads(text) if text.startswith("[") else text.split(",")))
+    items = tuple(parse_spec(t, "--sponges") for t in (json.loads(text) if text.startswith("[") else text.split(",")))
     for item in items:
         if item != "random":
             get_sponge(item)  # fail before any work, naming the bad sponge
@@ -88,7 +83,7 @@ def _sponge_list(text: str) -> tuple:
 def cmd_exploration(args) -> dict:
     root = Path(args.root)
     _check_root(root)
-    sponge = _spec(args.sponge)
+    sponge = parse_spec(args.sponge, "--sponge")
     if sponge != "random":
         get_sponge(sponge)
     get_sensor(args.sensor)
@@ -126,12 +121,12 @@ def cmd_exploration(args) -> dict:
 
 
 def _demo_job(args, sponges) -> DemonstrationJob:
-    get_surface(_spec(args.surface))
+    get_surface(parse_spec(args.surface, "--surface"))
     get_sensor(args.sensor)
     return DemonstrationJob(
         seed=args.seed,
         sponges=sponges,
-        surface=_spec(args.surface),
+        surface=parse_spec(args.surface, "--surface"),
         fps=args.fps,
         sensor=args.sensor,
         sponge_ranges=args.sponge_ranges,
