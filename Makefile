@@ -7,12 +7,13 @@ export HF_HUB_OFFLINE ?= 1
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: help venv test test-fast reproduce reproduce-quick benchmark lint clean
+.PHONY: help venv test test-fast reproduce reproduce-quick ablations benchmark lint clean
 
 help:
 	@echo "make test       - run the test suite (creates .venv on first use)"
-	@echo "make reproduce  - the main job: data, pre-training, policy training, first evaluation"
-	@echo "make reproduce-quick - the same on small schedules (a first look)"
+	@echo "make reproduce  - the main job: data, pre-training, training (5 seeds), Tables II/III -> results/REPORT.md"
+	@echo "make reproduce-quick - the same on small schedules, one seed (a first look, ~4 min)"
+	@echo "make ablations  - Table IV and our ablations (after make reproduce, ~17 min)"
 	@echo "make benchmark  - physics speed figures"
 	@echo "make lint       - ruff"
 
@@ -37,6 +38,9 @@ reproduce: $(STAMP)
 
 reproduce-quick: $(STAMP)
 	QUICK=1 scripts/reproduce.sh
+
+ablations: $(STAMP)
+	scripts/ablations.sh
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/env_speed.py

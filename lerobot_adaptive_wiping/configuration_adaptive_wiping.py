@@ -9,12 +9,13 @@ from lerobot.configs import NormalizationMode
 from lerobot.configs.policies import PreTrainedConfig
 from lerobot.optim.optimizers import AdamConfig
 
-from .data.features import FT_HISTORY, OBS_EXPLORATION, OBS_FT, OBS_FT_HISTORY
+from .data.features import FT_HISTORY, OBS_EXPLORATION, OBS_FT, OBS_FT_HISTORY, OBS_STATE
 
 MODES = ("pretrain", "policy")
 FT_INPUTS = ("all", "normal")
 NORMALIZATION_SOURCES = ("demonstrations", "exploration")
 KL_REDUCTIONS = ("sum", "mean", "per_element")
+HEIGHT_CONTROLS = ("ft_loop", "open_loop", "admittance", "admittance_stable")
 
 
 @PreTrainedConfig.register_subclass("adaptive_wiping")
@@ -67,6 +68,27 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             rate (the paper gives neither; None disables it). Same filter in training and deployment.
         control_hz: the control rate of the demonstrations and the env (needed by the filter and the
             waypoint interpolation); checked against the dataset's fps at training time.
+
+    Height control (how dz is chosen; the planar motion always comes from the trajectory decoder):
+        height_control: ``"ft_loop"`` the paper's method (TCN FT feedback loop); ``"open_loop"`` the paper's
+            baseline (Aoyama et al. 2023): the trajectory decoder generates (x, y, z) waypoints from the sponge
+            latent (z = the demonstrated TCP height) and the height is replayed with no FT feedback;
+            ``"admittance"`` the paper's AC baseline, Eq. (8) as written with the gains below, the target force
+            being the exploration's force at ``admittance_target_depth`` of press; the commanded height follows
+            the law's displacement from the start height (unstable on stiff contacts, see
+            ``baselines/admittance.py``); ``"admittance_stable"`` our stable fixed-target variant, not the
+            paper's: the same law and target with the damping raised to ``admittance_stable_damping``, run on
+            the displacement since contact, with a constant-speed approach (``admittance_approach_speed``)
+            while the pressing force is below ``admittance_contact_force`` (the demonstrator's approach).
+            ``ft_loop`` and ``open_loop`` are trained by ``lerobot-train``; the admittance controllers reuse a
+            trained policy's planar motion (``python -m lerobot_adaptive_wiping.baselines``).
+        admittance_mass, admittance_damping, admittance_stiffness: M (kg), B (N s/m), K (N/m) of Eq. (8)
+            (paper: 0.5, 5, 15); the sampling period T is 1 / control_hz (paper: 0.4 s).
+        admittance_stable_damping: B of the stable variant, N s/m (1300: about 0.3 mm of motion per N of
+            force error per 0.4 s step, the demonstrator's gain).
+        admittance_target_depth: the press depth of the target force, metres (paper: 1 cm).
+        admittance_approach_speed, admittance_contact_force: the stable variant's approach speed (m/s) and
+            the pressing force (N) that counts as contact.
 
     Normalisation (paper: all data to [0.0, 0.9] with min/max fitted on the training data):
         normalization_range: the target range.
@@ -121,6 +143,15 @@ class AdaptiveWipingConfig(PreTrainedConfig):
     ft_filter_order: int = 2
     ft_filter_cutoff_hz: float | None = 1.0
     control_hz: float = 10.0
+
+    height_control: str = "ft_loop"
+    admittance_mass: float = 0.5
+    admittance_damping: float = 5.0
+    admittance_stiffness: float = 15.0
+    admittance_stable_damping: float = 1300.0
+    admittance_target_depth: float = 0.01
+    admittance_approach_speed: float = 0.03
+    admittance_contact_force: float = 1.0
 
     normalization_range: tuple[float, float] = (0.0, 0.9)
     ft_normalization_source: str = "demonstrations"
@@ -185,10 +216,23 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             "retract_speed",
             "max_normal_speed",
             "workspace_xy",
+            "admittance_approach_speed",
+            "admittance_contact_force",
         ):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if self.height_control not in HEIGHT_CONTROLS:
+            raise ValueError(f"height_control must be one of {HEIGHT_CONTROLS}, got {self.height_control!r}")
+        for name in ("admittance_mass", "admittance_damping", "admittance_stiffness", "admittance_stable_damping"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not 0 < self.admittance_target_depth <= 0.02:
+            raise ValueError(
+                "admittance_target_depth must be in (0, 0.02] m (the exploratory press), "
+                f"got {self.admittance_target_depth}"
+            )
         if self.vae_kl_reduction not in KL_REDUCTIONS:
             raise ValueError(f"vae_kl_reduction must be one of {KL_REDUCTIONS}, got {self.vae_kl_reduction!r}")
         if self.vae_kl_warmup_steps < 0:
@@ -219,6 +263,11 @@ class AdaptiveWipingConfig(PreTrainedConfig):
     @property
     def retract_dz(self) -> float:
         return self.retract_speed / self.control_hz
+
+    @property
+    def trajectory_channels(self) -> int:
+        """(x, y) for the FT loop and the admittance controllers; (x, y, z) for the open-loop baseline."""
+        return 3 if self.height_control == "open_loop" else 2
 
     @property
     def observation_delta_indices(self) -> list | None:
@@ -261,6 +310,11 @@ class AdaptiveWipingConfig(PreTrainedConfig):
                 )
             if "action" not in self.output_features or tuple(self.output_features["action"].shape) != (3,):
                 raise ValueError(f"adaptive_wiping outputs action [x, y, dz] of shape (3,); got {self.output_features}")
+            if self.height_control == "open_loop" and OBS_STATE not in self.input_features:
+                raise ValueError(
+                    f"height_control='open_loop' learns the TCP height: it needs the input feature {OBS_STATE!r}; "
+                    f"got {sorted(self.input_features)}"
+                )
             if OBS_FT_HISTORY in self.input_features:
                 length = self.input_features[OBS_FT_HISTORY].shape[0]
                 if length < self.ft_history:

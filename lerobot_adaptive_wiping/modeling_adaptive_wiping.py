@@ -2,8 +2,10 @@
 
 Deployment (``select_action``): at the first step after ``reset()`` the exploration trajectory in the
 observation is encoded (latent mean), the planar trajectory is generated from it and then replayed; at every
-step the next normal displacement dz is inferred from the policy's own queue of FT readings (filtered,
-normalised, the last ``ft_window`` readings through the TCN). A force guard and a |dz| bound always apply.
+step the next normal displacement dz comes from ``config.height_control``: the TCN FT loop over the policy's
+own queue of FT readings (filtered, normalised, the last ``ft_window`` readings; the paper's method), the
+replayed z waypoints (open-loop baseline) or the admittance law (AC baselines). A force guard and a |dz|
+bound always apply, whichever controller runs.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 from torch.nn import functional as F
 
+from .baselines.admittance import AdmittanceGains, AdmittanceLaw
 from .configuration_adaptive_wiping import AdaptiveWipingConfig
-from .data.features import ACTION, OBS_EXPLORATION, OBS_FT, OBS_FT_HISTORY
+from .data.features import ACTION, OBS_EXPLORATION, OBS_FT, OBS_FT_HISTORY, OBS_STATE
 from .modules import CausalFilter, FTLoop, RangeNormalizer, SpongeVAE, TrajectoryDecoder, kl_divergence
 
 logger = logging.getLogger(__name__)
@@ -154,7 +157,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
             c.normalization_range,
             c.exploration_filter_cutoff_hz,
         )
-        self.trajectory = TrajectoryDecoder(c.latent_dim, c.num_waypoints, c.trajectory_dropout)
+        self.trajectory = TrajectoryDecoder(c.latent_dim, c.num_waypoints, c.trajectory_dropout, c.trajectory_channels)
         self.ft_loop = FTLoop(
             6 if c.ft_inputs == "all" else 1,
             c.tcn_layers,
@@ -168,6 +171,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         )
         self.ft_norm = RangeNormalizer(6, *c.normalization_range)
         self.action_norm = RangeNormalizer(3, *c.normalization_range)
+        self.height_norm = RangeNormalizer(1, *c.normalization_range)  # TCP z: the open-loop baseline's target
         self.ft_filter = CausalFilter(c.ft_filter_order, c.ft_filter_cutoff_hz, c.control_hz)
         self.register_buffer("train_steps", torch.zeros((), dtype=torch.long))  # KL warm-up; survives resume
 
@@ -186,6 +190,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         if c.mode == "policy":
             self.sponge_vae.requires_grad_(False)
         self.nan_readings = 0
+        self._latent_cache: dict[int, torch.Tensor] = {}  # training only: episode index -> sponge latent
         self.reset()
 
     # ---- statistics --------------------------------------------------------------------------------------
@@ -207,6 +212,10 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         if ACTION not in stats:
             raise ValueError(f"dataset statistics lack {ACTION!r}")
         self.action_norm.fit(stats[ACTION]["min"], stats[ACTION]["max"])
+        if OBS_STATE in stats:
+            self.height_norm.fit(np.asarray(stats[OBS_STATE]["min"])[2:3], np.asarray(stats[OBS_STATE]["max"])[2:3])
+        elif c.height_control == "open_loop":
+            raise ValueError(f"the open-loop baseline learns the TCP height: dataset statistics lack {OBS_STATE!r}")
 
     # ---- LeRobot API -------------------------------------------------------------------------------------
     def get_optim_params(self):
@@ -218,6 +227,8 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self._waypoints = None  # (B, num_waypoints, 2) metres
         self._step = 0
         self._last_good_ft = None
+        self._z_cmd = None  # open loop: the commanded TCP height, m
+        self._admittance = None  # AC: the law's state, the target force (N) and the commanded offset (m)
 
     def _dz_normalised(self, history_raw: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
         c = self.config
@@ -266,21 +277,32 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
 
     def _forward_policy(self, batch: dict):
         c = self.config
+        if c.height_control.startswith("admittance"):
+            raise ValueError(
+                f"height_control={c.height_control!r} has nothing to train: build it from a trained policy with "
+                "`python -m lerobot_adaptive_wiping.baselines admittance --policy <checkpoint> --output <dir>`"
+            )
+        if c.height_control == "open_loop" and OBS_STATE not in batch:
+            raise KeyError(f"the open-loop baseline learns the TCP height {OBS_STATE!r}; got {sorted(batch)}")
         for key in (OBS_EXPLORATION, OBS_FT_HISTORY, ACTION):
             if key not in batch:
                 raise KeyError(
                     f"adaptive_wiping training needs {key!r} in the batch (a demonstration dataset "
                     f"made by adaptive-wiping-data); got {sorted(batch)}"
                 )
-        with torch.no_grad():
-            self.sponge_vae.eval()
-            z = self.sponge_vae.latent_mean(batch[OBS_EXPLORATION])
-        history = batch[OBS_FT_HISTORY][:, -c.ft_history :]
+        z = self._training_latents(batch)
         target = self.action_norm(batch[ACTION])
-        dz_pred = self._dz_normalised(history, z)
-        height_loss = F.mse_loss(dz_pred, target[:, 2])
-        loss = height_loss
-        info = {"height_loss": height_loss.detach().item()}
+        if c.height_control == "open_loop":
+            # No FT loop: the height is part of the generated trajectory (below).
+            target = torch.cat([target[:, :2], self.height_norm(batch[OBS_STATE][:, 2:3])], dim=-1)
+            loss = torch.zeros((), device=target.device)
+            info = {}
+        else:
+            history = batch[OBS_FT_HISTORY][:, -c.ft_history :]
+            dz_pred = self._dz_normalised(history, z)
+            height_loss = F.mse_loss(dz_pred, target[:, 2])
+            loss = height_loss
+            info = {"height_loss": height_loss.detach().item()}
         # Trajectory decoder: a frame at t = k * waypoint_period_s supervises waypoint k.
         if "timestamp" in batch:
             k = batch["timestamp"].reshape(-1).double() / c.waypoint_period_s
@@ -289,10 +311,27 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
                 idx = k.round().long()[on_grid]
                 waypoints = self.trajectory(z[on_grid])
                 pred = waypoints[torch.arange(len(idx)), idx]
-                traj_loss = F.mse_loss(pred, target[on_grid, :2])
+                traj_loss = F.mse_loss(pred, target[on_grid, : c.trajectory_channels])
                 loss = loss + c.trajectory_loss_weight * traj_loss
                 info["trajectory_loss"] = traj_loss.detach().item()
         return loss, info
+
+    @torch.no_grad()
+    def _training_latents(self, batch: dict) -> torch.Tensor:
+        """Latent means of the batch's explorations. The encoder is frozen and deterministic (eval mode), and
+        an episode's exploration is the same in all its frames, so latents are cached by episode index."""
+        self.sponge_vae.eval()
+        exploration = batch[OBS_EXPLORATION]
+        episodes = batch.get("episode_index")
+        if episodes is None:
+            return self.sponge_vae.latent_mean(exploration)
+        keys = [int(e) for e in episodes.reshape(-1).tolist()]
+        missing = sorted({k for k in keys if k not in self._latent_cache})
+        if missing:
+            first = {k: keys.index(k) for k in missing}
+            z = self.sponge_vae.latent_mean(exploration[[first[k] for k in missing]])
+            self._latent_cache.update({k: z[i] for i, k in enumerate(missing)})
+        return torch.stack([self._latent_cache[k] for k in keys]).to(exploration.device)
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict) -> torch.Tensor:
@@ -332,20 +371,80 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
                 exploration = torch.nan_to_num(exploration, nan=0.0, posinf=0.0, neginf=0.0)
                 logger.warning("adaptive_wiping: non-finite values in the exploration were zeroed")
             self._latent = self.sponge_vae.latent_mean(exploration)
-            norm_xy = self.trajectory(self._latent)  # (B, K, 2) normalised
-            full = torch.zeros(*norm_xy.shape[:2], 3, dtype=norm_xy.dtype, device=norm_xy.device)
-            full[..., :2] = norm_xy
+            norm = self.trajectory(self._latent)  # (B, K, 2 or 3) normalised
+            full = torch.zeros(*norm.shape[:2], 3, dtype=norm.dtype, device=norm.device)
+            full[..., :2] = norm[..., :2]
             self._waypoints = self.action_norm.inverse(full)[..., :2]
+            if c.height_control == "open_loop":
+                self._z_waypoints = self.height_norm.inverse(norm[..., 2:3])[..., 0]  # (B, K) metres
+                self._z_cmd = self._observed_height(batch)
+            elif c.height_control.startswith("admittance"):
+                self._start_admittance(exploration)
             self._queue = ft[:, None].repeat(1, c.ft_history, 1)
         else:
             self._queue = torch.cat([self._queue[:, 1:], ft[:, None]], dim=1)
-        dz = self._unnormalise_dz(self._dz_normalised(self._queue, self._latent))
-        dz = dz.clamp(-c.max_dz, c.max_dz)
         pressing = -ft[:, 2]
+        dz = self._height_step(pressing).clamp(-c.max_dz, c.max_dz)
         dz = torch.where(pressing > c.max_press_force, torch.full_like(dz, c.retract_dz), dz)  # force guard
+        if self._z_cmd is not None:
+            self._z_cmd = self._z_cmd + dz
+        if self._admittance is not None:
+            self._admittance["offset"] = self._admittance["offset"] + dz
         xy = self._planar_target(self._step).clamp(-c.workspace_xy, c.workspace_xy)
         self._step += 1
         return torch.cat([xy, dz[:, None]], dim=-1)
+
+    def _height_step(self, pressing: torch.Tensor) -> torch.Tensor:
+        """The next normal displacement dz (m, negative presses) of the configured height controller."""
+        c = self.config
+        if c.height_control == "ft_loop":
+            return self._unnormalise_dz(self._dz_normalised(self._queue, self._latent))
+        if c.height_control == "open_loop":
+            return self._z_target(self._step + 1) - self._z_cmd
+        state = self._admittance  # Eq. (8) on the force error (pressing minus target; positive moves away)
+        law = state["law"]
+        error = (pressing - state["target"]).double().cpu().numpy()
+        if c.height_control == "admittance":  # as written: the height follows the law's displacement
+            x = law.step(error)
+            return torch.as_tensor(x, dtype=pressing.dtype, device=pressing.device) - state["offset"]
+        # Stable variant: approach until contact; in contact, move by the law's increment (state frozen outside).
+        approach = pressing.cpu().numpy() < c.admittance_contact_force
+        x1, x2 = np.broadcast_to(law.x1, error.shape).copy(), np.broadcast_to(law.x2, error.shape).copy()
+        x = law.step(error)
+        law.x1, law.x2 = np.where(approach, x1, law.x1), np.where(approach, x2, law.x2)
+        dz = np.where(approach, -c.admittance_approach_speed / c.control_hz, x - x1)
+        return torch.as_tensor(dz, dtype=pressing.dtype, device=pressing.device)
+
+    def _observed_height(self, batch: dict) -> torch.Tensor:
+        if OBS_STATE not in batch:
+            raise KeyError(f"the open-loop baseline needs observation {OBS_STATE!r} (the TCP position)")
+        return batch[OBS_STATE][:, 2].float().clone()
+
+    def _start_admittance(self, exploration: torch.Tensor) -> None:
+        from gym_adaptive_wiping.simulation import force_at_depth
+
+        c = self.config
+        damping = c.admittance_stable_damping if c.height_control == "admittance_stable" else c.admittance_damping
+        gains = AdmittanceGains(c.admittance_mass, damping, c.admittance_stiffness, 1.0 / c.control_hz)
+        target = [force_at_depth(e, c.admittance_target_depth) for e in exploration.cpu().numpy()]
+        self._admittance = {
+            "law": AdmittanceLaw(gains),
+            "target": torch.tensor(target, dtype=exploration.dtype, device=exploration.device),
+            "offset": torch.zeros(len(target), dtype=exploration.dtype, device=exploration.device),
+        }
+
+    def _z_target(self, step: int) -> torch.Tensor:
+        c = self.config
+        k = min(step / (c.control_hz * c.waypoint_period_s), c.num_waypoints - 1)
+        k0 = int(math.floor(k))
+        k1 = min(k0 + 1, c.num_waypoints - 1)
+        frac = k - k0
+        return (1 - frac) * self._z_waypoints[:, k0] + frac * self._z_waypoints[:, k1]
+
+    @property
+    def admittance_target(self) -> torch.Tensor | None:
+        """The AC baselines' target force of the current episode (N), None for the other controllers."""
+        return None if self._admittance is None else self._admittance["target"]
 
     def _planar_target(self, step: int) -> torch.Tensor:
         c = self.config

@@ -92,16 +92,19 @@ class SpongeVAE(nn.Module):
 
 
 class TrajectoryDecoder(nn.Module):
-    """theta_traj: dropout + one FC layer from the sponge latent to the normalised (x, y) waypoints."""
+    """theta_traj: dropout + one FC layer from the sponge latent to the normalised waypoints.
 
-    def __init__(self, latent: int, num_waypoints: int, dropout: float):
+    ``channels`` = 2: the planar (x, y) motion (the paper's method); 3: (x, y, z), the open-loop baseline.
+    """
+
+    def __init__(self, latent: int, num_waypoints: int, dropout: float, channels: int = 2):
         super().__init__()
-        self.num_waypoints = num_waypoints
+        self.num_waypoints, self.channels = num_waypoints, channels
         self.dropout = nn.Dropout(dropout)
-        self.fc = nn.Linear(latent, 2 * num_waypoints)
+        self.fc = nn.Linear(latent, channels * num_waypoints)
 
     def forward(self, z: torch.Tensor) -> torch.Tensor:
-        return self.fc(self.dropout(z)).view(-1, self.num_waypoints, 2)
+        return self.fc(self.dropout(z)).view(-1, self.num_waypoints, self.channels)
 
 
 class CausalConvBlock(nn.Module):

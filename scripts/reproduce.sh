@@ -1,39 +1,67 @@
 #!/usr/bin/env bash
-# The main job: data -> sponge pre-training -> policy training (lerobot-train) -> first evaluation.
-# QUICK=1 runs smaller schedules for a first look. Prints the time of every stage.
+# The main job: data -> sponge pre-training -> policy training (lerobot-train, 5 seeds per method) -> the
+# paper's 40 scenarios for Ours, the baselines and our multi-sponge configuration -> results/REPORT.md.
+# QUICK=1: small schedules and one seed (a first look; report under outputs/quick/report).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=.venv/bin/python
-BIN=.venv/bin
-export HF_HUB_OFFLINE=1 MUJOCO_GL=${MUJOCO_GL:-egl}
 QUICK=${QUICK:-0}
-if [ "$QUICK" = 1 ]; then EPISODES=200; PRE_STEPS=1250; POL_STEPS=1500; OUT=outputs/quick; else
-  EPISODES=1000; PRE_STEPS=6250; POL_STEPS=6250; OUT=outputs/reproduce; fi
-mkdir -p "$OUT"
+if [ "$QUICK" = 1 ]; then
+  EPISODES=200; PRE_STEPS=1250; STEPS_25=800; STEPS_10=800; SEEDS="1"; OUT=outputs/quick; REPORT=outputs/quick/report
+else
+  EPISODES=1000; PRE_STEPS=6250; STEPS_25=2500; STEPS_10=2500; SEEDS="1 2 3 4 5"; OUT=outputs/reproduce; REPORT=${REPORT:-results}
+fi
+source scripts/lib.sh
+ENC="$OUT/pretrain/checkpoints/last/pretrained_model"; export ENC OUT
+rm -rf "$OUT"; mkdir -p "$OUT/logs"; : > "$OUT/timings.txt"
 T0=$(date +%s)
-stage() { local s=$(date +%s); echo; echo "=== $1"; shift; "$@"; echo "--- $((  $(date +%s) - s )) s"; }
-quiet() { "$@" > "$OUT/last.log" 2>&1 || { tail -40 "$OUT/last.log"; return 1; }; }
 
 DATA=data/exploration_${EPISODES}
 if [ ! -d "$DATA" ]; then
   stage "exploration dataset: $EPISODES domain-randomised sponges" \
     $BIN/adaptive-wiping-data exploration --root "$DATA" --num-episodes "$EPISODES" --num-workers 2 --seed 0
 fi
-rm -rf "$OUT/pretrain" "$OUT/policy_2.5hz" "$OUT/policy_10hz"
+novel_demos() {  # NAME FPS N: N demonstrations with the first N novel sponges (none is a named preset)
+  [ -d "data/$1" ] || $BIN/adaptive-wiping-data demos --root "data/$1" --repo-id "local/$1" --sponges "novel:$3" \
+    --num-episodes "$3" --fps "$2" --no-record-command > /dev/null
+}
+stage "multi-sponge demonstrations: 24 novel sponges at 10 Hz" novel_demos demos_novel24_10hz 10 24
 stage "sponge VAE pre-training (lerobot-train, $PRE_STEPS steps)" quiet $BIN/lerobot-train \
   --config_path=configs/pretrain_sponge_vae.json --dataset.root="$DATA" --steps=$PRE_STEPS \
   --save_freq=$PRE_STEPS --output_dir="$OUT/pretrain"
-ENC="$OUT/pretrain/checkpoints/last/pretrained_model"
-stage "latent report (10 named sponges, deployment sensor)" $PY -m lerobot_adaptive_wiping.analysis --checkpoint "$ENC"
-for cfg in paper_2.5hz 10hz; do
-  name=policy_${cfg#paper_}
-  stage "policy training $cfg (lerobot-train, $POL_STEPS steps)" quiet $BIN/lerobot-train \
-    --config_path=configs/train_policy_$cfg.json --policy.sponge_encoder_path="$ENC" --steps=$POL_STEPS \
-    --save_freq=$POL_STEPS --output_dir="$OUT/$name"
-  for surface in inclined low; do
-    stage "first look: $name on the $surface table, 10 sponges" $PY benchmarks/policy_first_look.py \
-      --checkpoint "$OUT/$name/checkpoints/last/pretrained_model" --surface $surface
-  done
+stage "latent report (10 named sponges, deployment sensor)" bash -c \
+  "$PY -m lerobot_adaptive_wiping.analysis --checkpoint $ENC > $OUT/latent.json && cat $OUT/latent.json"
+
+JOBFILE="$OUT/train_jobs.txt"; : > "$JOBFILE"
+for s in $SEEDS; do
+  echo "ours_paper configs/train_policy_paper_2.5hz.json $s --steps=$STEPS_25 --save_freq=$STEPS_25" >> "$JOBFILE"
+  echo "baseline_open_loop configs/train_baseline_open_loop_2.5hz.json $s --steps=$STEPS_25 --save_freq=$STEPS_25" >> "$JOBFILE"
+  echo "ours_multisponge configs/train_policy_multisponge_10hz.json $s --steps=$STEPS_10 --save_freq=$STEPS_10" >> "$JOBFILE"
 done
-stage "select_action latency" $PY benchmarks/policy_latency.py --checkpoint "$OUT/policy_10hz/checkpoints/last/pretrained_model" --calls 10000
-echo; echo "total $(( $(date +%s) - T0 )) s"
+stage "policy training: Ours (paper), Baseline (open loop), Ours+ (multi-sponge); seeds $SEEDS" train_all "$JOBFILE"
+build_ac() {
+  for s in $SEEDS; do for v in paper stable; do
+    $PY -m lerobot_adaptive_wiping.baselines admittance --policy "$(ckpt ours_paper $s)" --variant $v \
+      --output "$OUT/ac_$v/seed$s" > /dev/null; done; done
+}
+stage "admittance baselines (planar motion of each Ours seed)" build_ac
+
+glob() { echo "$OUT/$1/seed*/checkpoints/last/pretrained_model"; }
+METHODS=(
+  --method "Ours (paper recipe: 8 demos, one sponge, 2.5 Hz)=$(glob ours_paper)"
+  --method "Ours+ (24 demos, 24 novel sponges, 10 Hz, exploration ranges)=$(glob ours_multisponge)"
+  --method "Baseline (open loop, Aoyama et al.)=$(glob baseline_open_loop)"
+  --method "AC (Eq. 8 as written)=$OUT/ac_paper/seed*"
+  --method "AC (stable variant, ours)=$OUT/ac_stable/seed*"
+)
+stage "benchmark: the paper's 40 scenarios" $BIN/adaptive-wiping-bench run "${METHODS[@]}" \
+  --scenarios configs/scenarios/paper_40.json --output "$OUT/bench_paper40"
+stage "benchmark: unseen sponges and surfaces (20 scenarios)" $BIN/adaptive-wiping-bench run \
+  --method "Ours (paper recipe: 8 demos, one sponge, 2.5 Hz)=$(glob ours_paper)" \
+  --method "Ours+ (24 demos, 24 novel sponges, 10 Hz, exploration ranges)=$(glob ours_multisponge)" \
+  --scenarios configs/scenarios/unseen.yaml --output "$OUT/bench_unseen"
+printf '%-70s %5d s\n' "total before the report" "$(( $(date +%s) - T0 ))" >> "$OUT/timings.txt"
+NOTES=()
+[ "$QUICK" = 1 ] || [ ! -f results/NOTES.md ] || NOTES=(--notes results/NOTES.md)
+stage "report" $BIN/adaptive-wiping-bench report --main "$OUT/bench_paper40" --unseen "$OUT/bench_unseen" \
+  --timings "$OUT/timings.txt" "${NOTES[@]}" --output "$REPORT"
+echo; cat "$OUT/timings.txt"; echo "total $(( $(date +%s) - T0 )) s; report: $REPORT/REPORT.md"

@@ -18,3 +18,11 @@ def sim() -> WipingSimulation:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(0)
+
+
+@pytest.fixture(scope="module")
+def encoder_dir(tmp_path_factory):
+    """A small pre-trained encoder: the VAE fitted for a few hundred steps on simulated explorations."""
+    from policy_helpers import train_encoder
+
+    return train_encoder(tmp_path_factory.mktemp("enc"))

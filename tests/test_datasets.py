@@ -302,3 +302,35 @@ def test_demos_over_a_json_list_of_custom_sponges(tmp_path):
     params = columns(load(root), ["sponge_params", "episode_index"])
     first = {int(e): params["sponge_params"][params["episode_index"] == e][0] for e in (0, 1)}
     assert first[0][0] == 450 and first[1][0] == 900 and abs(first[1][2] - 0.09) < 1e-6
+
+
+def test_novel_training_sponges_avoid_the_presets_and_nest():
+    from gym_adaptive_wiping import NAMED_SPONGES
+    from gym_adaptive_wiping.sponges import NOVEL_RANGES, novel_sponges
+
+    s24, s8 = novel_sponges(24), novel_sponges(8)
+    assert [s.to_dict() for s in s24[:8]] == [s.to_dict() for s in s8]  # 8 / 16 / 24 demonstrations nest
+    span = np.log(NOVEL_RANGES.stiffness[1] / NOVEL_RANGES.stiffness[0])
+    for s in s24:
+        assert NOVEL_RANGES.stiffness[0] <= s.stiffness <= NOVEL_RANGES.stiffness[1]
+        for p in NAMED_SPONGES.values():
+            d = np.linalg.norm(
+                [np.log(s.stiffness / p.stiffness) / span, (s.friction - p.friction) / 2, (s.width - p.width) / 0.05]
+            )
+            assert d >= 0.15 - 1e-3, (s, p)
+    ks = sorted(s.stiffness for s in s24)
+    assert ks[0] < 300 and ks[-1] > 850  # they span the presets' stiffness range (380-1000)
+    with pytest.raises(ValueError, match="positive integer"):
+        novel_sponges(0)
+
+
+def test_demos_over_novel_sponges_from_the_cli(tmp_path, capsys):
+    root = tmp_path / "novel"
+    args = ["demos", "--root", str(root), "--num-episodes", "2", "--sponges", "novel:3", "--num-workers", "1"]
+    assert cli(args) == 0
+    params = columns(load(root), ["sponge_params", "episode_index"])
+    from gym_adaptive_wiping.sponges import novel_sponges
+
+    assert params["sponge_params"][params["episode_index"] == 1][0][0] == pytest.approx(novel_sponges(3)[1].stiffness)
+    assert cli(["demos", "--root", str(tmp_path / "x"), "--sponges", "novel:many"]) == 2
+    assert "novel:N" in capsys.readouterr().err

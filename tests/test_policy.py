@@ -10,79 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from policy_helpers import DEMOS, REPO, demo_batches, features, make_policy  # noqa: F401
 
 from lerobot_adaptive_wiping import AdaptiveWipingConfig
 from lerobot_adaptive_wiping.modeling_adaptive_wiping import AdaptiveWipingPolicy, EncoderLoadError
-
-REPO = Path(__file__).resolve().parents[1]
-DEMOS = REPO / "datasets" / "demos_normal_10hz"
-
-
-def features(mode):
-    from lerobot.configs import FeatureType, PolicyFeature
-
-    inputs = {"observation.force_torque": PolicyFeature(FeatureType.STATE, (6,))}
-    if mode == "policy":
-        inputs["observation.exploration"] = PolicyFeature(FeatureType.STATE, (400, 6))
-        inputs["observation.ft_history"] = PolicyFeature(FeatureType.STATE, (20, 6))
-    return inputs, {"action": PolicyFeature(FeatureType.ACTION, (3,))}
-
-
-def exploration_stats(n=16, seed=0):
-    rng = np.random.default_rng(seed)
-    return rng.normal(0, 5, (n, 400, 6)).astype(np.float32)
-
-
-@pytest.fixture(scope="module")
-def encoder_dir(tmp_path_factory):
-    """A small pre-trained encoder: the VAE fitted for a few hundred steps on simulated explorations."""
-    from gym_adaptive_wiping.simulation import WipingSimulation
-    from gym_adaptive_wiping.sponges import SpongeRanges
-
-    torch.manual_seed(0)
-    sim, rng = WipingSimulation(), np.random.default_rng(0)
-    x = torch.as_tensor(np.stack([sim.explore(SpongeRanges.scene().sample(rng)) for _ in range(48)]))
-    inputs, outputs = features("pretrain")
-    cfg = AdaptiveWipingConfig(mode="pretrain", device="cpu", input_features=inputs, output_features=outputs)
-    stats = {"observation.force_torque": {"min": x.amin(dim=(0, 1)).numpy(), "max": x.amax(dim=(0, 1)).numpy()}}
-    policy = AdaptiveWipingPolicy(cfg, dataset_stats=stats)
-    opt = torch.optim.Adam(policy.get_optim_params(), lr=3e-3)
-    losses = []
-    policy.train()
-    for _ in range(300):
-        loss, info = policy.forward({"observation.force_torque": x})
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        losses.append(info["recon_mse"])
-    out = tmp_path_factory.mktemp("enc") / "pretrained_model"
-    policy.save_pretrained(out)
-    return out, losses, x
-
-
-def make_policy(encoder, **overrides):
-    from lerobot.datasets.lerobot_dataset import LeRobotDatasetMetadata
-
-    meta = LeRobotDatasetMetadata("local/demos", root=DEMOS)
-    inputs, outputs = features("policy")
-    cfg = AdaptiveWipingConfig(
-        mode="policy",
-        device="cpu",
-        sponge_encoder_path=str(encoder),
-        input_features=inputs,
-        output_features=outputs,
-        **overrides,
-    )
-    return AdaptiveWipingPolicy(cfg, dataset_stats=meta.stats, dataset_meta=meta)
-
-
-def demo_batches(batch_size=64):
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
-    ds = LeRobotDataset("local/demos", root=DEMOS)
-    return torch.utils.data.DataLoader(
-        ds, batch_size=batch_size, shuffle=True, generator=torch.Generator().manual_seed(0)
-    )
 
 
 def test_vae_pretraining_loss_falls(encoder_dir):

@@ -136,3 +136,39 @@ def sponge_ranges(name: str) -> SpongeRanges:
     if name == "scene":
         return SpongeRanges.scene()
     raise ValueError(f"unknown sponge_ranges {name!r}; expected 'scene' or 'paper'")
+
+
+# Training sponges of the multi-sponge demonstrations: the presets' neighbourhood of the exploration range.
+NOVEL_RANGES = SpongeRanges(stiffness=(200.0, 1000.0), friction=(0.2, 2.2), width=(0.07, 0.12))
+NOVEL_MIN_DISTANCE = 0.15  # in (log k / log(1000/200), mu / 2, w / 0.05) units
+
+
+def novel_sponges(n: int, seed: int = 0, min_distance: float = NOVEL_MIN_DISTANCE) -> list[SpongeParams]:
+    """``n`` sponges drawn (seeded) from ``NOVEL_RANGES`` and rejected when within ``min_distance`` of a named
+    preset: demonstration sponges that are none of the evaluation sponges. The first ``m`` of ``n`` are the
+    same for every ``n >= m`` (8 / 16 / 24 demonstrations nest)."""
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"number of novel sponges must be a positive integer, got {n!r}")
+    r = NOVEL_RANGES
+
+    def coords(sp: SpongeParams) -> np.ndarray:
+        return np.array(
+            [math.log(sp.stiffness) / math.log(r.stiffness[1] / r.stiffness[0]), sp.friction / 2.0, sp.width / 0.05]
+        )
+
+    presets = np.stack([coords(sp) for sp in NAMED_SPONGES.values()])
+    rng = np.random.default_rng([seed, 7919])
+    out: list[SpongeParams] = []
+    while len(out) < n:
+        sp = r.sample(rng)
+        if np.linalg.norm(presets - coords(sp), axis=1).min() >= min_distance:
+            i = len(out)
+            out.append(
+                SpongeParams(
+                    stiffness=round(sp.stiffness, 1),
+                    friction=round(sp.friction, 3),
+                    width=round(sp.width, 4),
+                    name=f"novel{i}",
+                )
+            )
+    return out

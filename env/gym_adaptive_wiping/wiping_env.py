@@ -77,8 +77,8 @@ class WipingEnv(gym.Env):
     ``safety_force_limit`` (``info["safety_stop"]``). The final ``info`` holds ``is_success`` (mean force
     within ``success_band`` of the reference and contact on at least ``success_min_contact`` of the samples
     after ``metrics_start_s``), ``contact_ratio``, ``normal_force_mean``, ``normal_force_std``,
-    ``force_ratio``, ``reference_force``, ``bottom_out_ratio``; with ``metrics_path`` set, the same goes to
-    one JSON line per episode.
+    ``normal_force_max`` (over the whole episode), ``force_ratio``, ``reference_force``, ``bottom_out_ratio``;
+    with ``metrics_path`` set, the same goes to one JSON line per episode.
 
     ## Arguments
     Every field of :class:`WipingEnvParams` (see ``default_config()``), as keyword arguments or as
@@ -262,16 +262,19 @@ class WipingEnv(gym.Env):
             normal = np.concatenate(self._log["normal"])[keep]
             bottom = np.concatenate(self._log["bottom"])[keep]
         if len(normal) == 0:
-            contact, mean, std, bottom_ratio = 0.0, 0.0, 0.0, 0.0
+            contact, mean, std, peak, bottom_ratio = 0.0, 0.0, 0.0, 0.0, 0.0
         else:
             contact = float((normal > p.contact_threshold).mean())
-            mean, std, bottom_ratio = float(normal.mean()), float(normal.std()), float(bottom.mean())
+            mean, std = float(normal.mean()), float(normal.std())
+            peak = float(np.concatenate(self._log["normal"]).max())  # the whole episode, approach included
+            bottom_ratio = float(bottom.mean())
         ratio = mean / self.reference
         return {
             "is_success": bool(contact >= p.success_min_contact and abs(ratio - 1.0) <= p.success_band),
             "contact_ratio": contact,
             "normal_force_mean": mean,
             "normal_force_std": std,
+            "normal_force_max": peak,
             "force_ratio": ratio,
             "reference_force": self.reference,
             "bottom_out_ratio": bottom_ratio,
@@ -298,6 +301,7 @@ class WipingEnv(gym.Env):
                     "contact_ratio",
                     "normal_force_mean",
                     "normal_force_std",
+                    "normal_force_max",
                     "force_ratio",
                     "reference_force",
                     "bottom_out_ratio",

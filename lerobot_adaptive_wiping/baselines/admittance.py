@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class AdmittanceGains:
@@ -41,7 +43,10 @@ class AdmittanceGains:
 
 
 class AdmittanceLaw:
-    """Stateful Eq. (8): ``step(force_error)`` returns the new displacement x_t (m)."""
+    """Stateful Eq. (8): ``step(force_error)`` returns the new displacement x_t (m).
+
+    ``force_error`` is a float or an array (one independent law per element, e.g. per env of a batch).
+    """
 
     def __init__(self, gains: AdmittanceGains | None = None):
         self.gains = gains or AdmittanceGains()
@@ -51,9 +56,9 @@ class AdmittanceLaw:
         self.x1 = 0.0  # x_{t-1}
         self.x2 = 0.0  # x_{t-2}
 
-    def step(self, force_error: float) -> float:
+    def step(self, force_error):
         g = self.gains
-        if not math.isfinite(force_error):
+        if not np.all(np.isfinite(force_error)):
             raise ValueError(f"force_error must be finite, got {force_error}")
         x = (force_error * g.period**2 + g.damping * g.period * self.x1 + g.mass * (2 * self.x1 - self.x2)) / (
             g.denominator

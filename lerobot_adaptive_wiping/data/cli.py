@@ -21,25 +21,14 @@ from pathlib import Path
 import numpy as np
 from gym_adaptive_wiping import NAMED_SPONGES, get_sponge, get_surface
 from gym_adaptive_wiping.sensor import get_sensor
+from gym_adaptive_wiping.sponges import novel_sponges
 from gym_adaptive_wiping.specs import parse_spec
 
+from ..paper_numbers import TABLE1 as PAPER_REFERENCES  # |N|: (average, std)
 from .card import render_card, write_card
 from .features import DatasetSchemaError, stats_checksum, validate_dataset
 from .generate import DemonstrationJob, ExplorationJob, generate_demonstrations, generate_exploration
 
-# The paper's Table I (reference forces from the human demonstrations, N).
-PAPER_REFERENCES = {
-    "normal": (-12.6, 5.39),
-    "s1f1": (-22.8, 8.11),
-    "s1f2": (-21.4, 7.76),
-    "s1f3": (-21.3, 10.1),
-    "s2f1": (-24.1, 12.2),
-    "s2f2": (-30.0, 15.8),
-    "s2f3": (-34.3, 15.9),
-    "s3f1": (-30.9, 9.27),
-    "s3f2": (-35.2, 12.4),
-    "s3f3": (-36.7, 10.5),
-}
 METRICS_START_S = 2.0  # as the env's metrics: the approach before 2 s is not wiping
 
 
@@ -73,6 +62,13 @@ def _check_root(root: Path) -> None:
 def _sponge_list(text: str) -> tuple:
     if text == "named":
         return tuple(NAMED_SPONGES)
+    if text.startswith("novel:"):  # novel:N[:SEED]: N training sponges away from the named presets
+        parts = text.split(":")
+        try:
+            n, seed = int(parts[1]), int(parts[2]) if len(parts) > 2 else 0
+        except (ValueError, IndexError):
+            raise ValueError(f"--sponges {text!r}: expected novel:N or novel:N:SEED with integers") from None
+        return tuple(sp.to_dict() for sp in novel_sponges(n, seed))
     items = tuple(parse_spec(t, "--sponges") for t in (json.loads(text) if text.startswith("[") else text.split(",")))
     for item in items:
         if item != "random":
@@ -215,7 +211,7 @@ def reference_markdown(refs: dict, fps: int) -> str:
         f"# Reference forces from simulated demonstrations (inclined table, {fps} Hz, deployment sensor)",
         "",
         "Mean (std) of the true contact normal force after 2 s over the demonstrations of each sponge, next to",
-        "the paper's Table I (real human demonstrations; FT z in the base frame, hence negative).",
+        "the paper's Table I (real human demonstrations; magnitudes: the paper prints FT z, which is negative).",
         "",
         "| sponge | contact | reference [N] | std [N] | demos | paper average [N] | paper std [N] |",
         "|---|---|---|---|---|---|---|",
@@ -349,7 +345,8 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument(
                 "--sponges",
                 default="normal",
-                help="comma-separated names, 'named' (all 10), 'random', or a JSON list of parameter objects",
+                help="comma-separated names, 'named' (all 10), 'random', 'novel:N[:SEED]' (N sponges away from the "
+                "named ones), or a JSON list of parameter objects",
             )
         else:
             p.add_argument("--demos-per-sponge", type=_positive_int, default=2)
