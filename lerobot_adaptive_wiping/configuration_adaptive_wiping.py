@@ -16,6 +16,7 @@ FT_INPUTS = ("all", "normal")
 NORMALIZATION_SOURCES = ("demonstrations", "exploration")
 KL_REDUCTIONS = ("sum", "mean", "per_element")
 HEIGHT_CONTROLS = ("ft_loop", "open_loop", "admittance", "admittance_stable")
+TOOL_CHECKS = ("cap", "refuse", "off")
 
 
 @PreTrainedConfig.register_subclass("adaptive_wiping")
@@ -99,8 +100,24 @@ class AdaptiveWipingConfig(PreTrainedConfig):
         (LeRobot's MIN_MAX maps to [-1, 1]; and the encoder must keep the statistics of its pre-training
         data wherever it is used). LeRobot's own normalizer is therefore IDENTITY for every feature.
 
-    Safety (always on):
-        max_press_force: a pressing force (N, from the current reading) above which the policy retracts.
+    Safety (always on, for every height controller):
+        max_press_force: the force limit, N; None (default) derives it per episode: ``guard_margin`` x the
+            larger of the demonstrations' maximum pressing force (fitted at training) and
+            ``guard_press_factor`` x this sponge's force at the end of its exploratory press. Above the limit
+            the policy retracts; below it, a downward step is capped so that the force it would add (at the
+            stiffest slope of this sponge's exploratory press) stays within the limit: no command exceeds
+            the limit by more than what one control step of motion adds.
+        guard_margin: the margin on the derived limit (1.25).
+        guard_press_factor: the expected peak-to-press ratio while wiping (2.0: the demonstrations' peaks
+            reach 1.9x the exploratory press-end force, from friction dilation on strokes).
+        tool_check: what to do when the exploratory press-end force exceeds ``tool_max_press_force`` (a tool
+            stiffer than anything in pre-training, e.g. a brick): ``"cap"`` (default) logs a warning, limits
+            the force to ``guard_margin`` x the demonstrations' maximum and holds the planar target where the
+            episode started (``observation.state``) (pressing a rigid tool while sliding drives friction spikes far
+            past any limit in one control step); ``"refuse"``
+            raises ``ToolCheckError`` before the first motion; ``"off"`` skips the check.
+        tool_max_press_force: the press-end force above which the tool check fails, N (60: the 1000-episode
+            pre-training set tops out at 55.5 N).
         retract_speed: the retreat speed when over the force limit, m/s (away from the surface).
         max_normal_speed: |dz| is bounded by max_normal_speed / control_hz per step, m/s (the env's bound).
         workspace_xy: the planar targets are clipped to +-this (the env's workspace), metres.
@@ -158,7 +175,11 @@ class AdaptiveWipingConfig(PreTrainedConfig):
     clip_inputs: bool = False
     clip_output: bool = False
 
-    max_press_force: float = 60.0
+    max_press_force: float | None = None
+    guard_margin: float = 1.25
+    guard_press_factor: float = 2.0
+    tool_check: str = "cap"
+    tool_max_press_force: float = 60.0
     retract_speed: float = 0.02
     max_normal_speed: float = 0.05
     workspace_xy: float = 0.15
@@ -212,7 +233,9 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             "lr",
             "waypoint_period_s",
             "control_hz",
-            "max_press_force",
+            "guard_margin",
+            "guard_press_factor",
+            "tool_max_press_force",
             "retract_speed",
             "max_normal_speed",
             "workspace_xy",
@@ -222,6 +245,14 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if self.max_press_force is not None and not (
+            isinstance(self.max_press_force, (int, float))
+            and math.isfinite(self.max_press_force)
+            and self.max_press_force > 0
+        ):
+            raise ValueError(f"max_press_force must be a positive number or None, got {self.max_press_force!r}")
+        if self.tool_check not in TOOL_CHECKS:
+            raise ValueError(f"tool_check must be one of {TOOL_CHECKS}, got {self.tool_check!r}")
         if self.height_control not in HEIGHT_CONTROLS:
             raise ValueError(f"height_control must be one of {HEIGHT_CONTROLS}, got {self.height_control!r}")
         for name in ("admittance_mass", "admittance_damping", "admittance_stiffness", "admittance_stable_damping"):

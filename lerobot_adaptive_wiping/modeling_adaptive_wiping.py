@@ -33,6 +33,22 @@ class EncoderLoadError(RuntimeError):
     """The pre-trained sponge encoder could not be loaded; the message names the path and the reason."""
 
 
+class ToolCheckError(RuntimeError):
+    """``tool_check="refuse"``: the exploration shows a tool stiffer than anything seen in pre-training."""
+
+
+def press_profile(exploration: np.ndarray) -> tuple[float, float]:
+    """(force at the end of the exploratory press [N], its stiffest slope [N/m]) of one (400, 6) exploration.
+
+    The press runs 1 cm/s for 2 s at 100 Hz (samples 0-199); the slope is taken over 2 mm spans."""
+    press = -np.asarray(exploration[:200, 2], dtype=np.float64)
+    press = np.where(np.isfinite(press), press, 0.0)
+    end = float(press[195:200].mean())
+    span = 20  # samples: 2 mm at 1 cm/s
+    slope = float(np.max(press[span:] - press[:-span]) / 0.002)
+    return end, max(slope, 200.0)
+
+
 def _resolve_checkpoint(path_or_repo: str) -> Path:
     path = Path(path_or_repo)
     if path.is_dir():
@@ -172,6 +188,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self.ft_norm = RangeNormalizer(6, *c.normalization_range)
         self.action_norm = RangeNormalizer(3, *c.normalization_range)
         self.height_norm = RangeNormalizer(1, *c.normalization_range)  # TCP z: the open-loop baseline's target
+        self.register_buffer("demo_max_pressing", torch.zeros(()))  # N: the force guard's base (0: not fitted)
         self.ft_filter = CausalFilter(c.ft_filter_order, c.ft_filter_cutoff_hz, c.control_hz)
         self.register_buffer("train_steps", torch.zeros((), dtype=torch.long))  # KL warm-up; survives resume
 
@@ -212,6 +229,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         if ACTION not in stats:
             raise ValueError(f"dataset statistics lack {ACTION!r}")
         self.action_norm.fit(stats[ACTION]["min"], stats[ACTION]["max"])
+        self.demo_max_pressing.fill_(max(0.0, -float(np.asarray(ft["min"]).reshape(-1)[2])))
         if OBS_STATE in stats:
             self.height_norm.fit(np.asarray(stats[OBS_STATE]["min"])[2:3], np.asarray(stats[OBS_STATE]["max"])[2:3])
         elif c.height_control == "open_loop":
@@ -228,6 +246,10 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self._step = 0
         self._last_good_ft = None
         self._z_cmd = None  # open loop: the commanded TCP height, m
+        self._last_xy = None
+        self._limit = None  # force guard: per-episode force limit (N) and press slope (N/m), (B,)
+        self._slope = None
+        self.guard_stats = {"force_limit": None, "retract_steps": 0, "capped_steps": 0, "tool_check_failed": False}
         self._admittance = None  # AC: the law's state, the target force (N) and the commanded offset (m)
 
     def _dz_normalised(self, history_raw: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
@@ -380,19 +402,74 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
                 self._z_cmd = self._observed_height(batch)
             elif c.height_control.startswith("admittance"):
                 self._start_admittance(exploration)
+            self._start_guard(exploration)
+            state = batch.get(OBS_STATE)
+            self._start_xy = (
+                state[:, :2].float().clone().clamp(-c.workspace_xy, c.workspace_xy)
+                if state is not None
+                else torch.zeros(ft.shape[0], 2, dtype=ft.dtype, device=ft.device)
+            )
             self._queue = ft[:, None].repeat(1, c.ft_history, 1)
         else:
             self._queue = torch.cat([self._queue[:, 1:], ft[:, None]], dim=1)
         pressing = -ft[:, 2]
-        dz = self._height_step(pressing).clamp(-c.max_dz, c.max_dz)
-        dz = torch.where(pressing > c.max_press_force, torch.full_like(dz, c.retract_dz), dz)  # force guard
+        dz = self._guard(pressing, self._height_step(pressing).clamp(-c.max_dz, c.max_dz))
         if self._z_cmd is not None:
             self._z_cmd = self._z_cmd + dz
         if self._admittance is not None:
             self._admittance["offset"] = self._admittance["offset"] + dz
         xy = self._planar_target(self._step).clamp(-c.workspace_xy, c.workspace_xy)
+        if self._last_xy is not None:  # over the force limit the sponge also stops sliding (friction spikes)
+            xy = torch.where((pressing > self._limit)[:, None], self._last_xy, xy)
+        # capped-force mode (tool check failed): press gently where the episode started, never slide
+        xy = torch.where(self._out_of_range[:, None], self._start_xy, xy)
+        self._last_xy = xy
         self._step += 1
         return torch.cat([xy, dz[:, None]], dim=-1)
+
+    def _start_guard(self, exploration: torch.Tensor) -> None:
+        """The episode's force limit and press slope from the exploration, and the tool check."""
+        c = self.config
+        profiles = [press_profile(e) for e in exploration.cpu().numpy()]
+        end = np.array([p[0] for p in profiles])
+        base = float(self.demo_max_pressing)
+        out_of_range = end > c.tool_max_press_force if c.tool_check != "off" else np.zeros(len(end), bool)
+        if out_of_range.any():
+            msg = (
+                f"adaptive_wiping tool check: the exploratory press reached {end.max():.1f} N, above "
+                f"tool_max_press_force={c.tool_max_press_force} N (stiffer than any pre-training sponge)"
+            )
+            if c.tool_check == "refuse":
+                raise ToolCheckError(msg + "; refusing to wipe (tool_check='refuse')")
+            logger.warning("%s; capped-force mode for this episode", msg)
+            self.guard_stats["tool_check_failed"] = True
+        if c.max_press_force is not None:
+            limit = np.full(len(end), float(c.max_press_force))
+        else:
+            limit = c.guard_margin * np.maximum(base, c.guard_press_factor * end)
+            capped = c.guard_margin * (base if base > 0 else c.tool_max_press_force)
+            limit = np.where(out_of_range, capped, limit)
+        self._limit = torch.as_tensor(limit, dtype=exploration.dtype, device=exploration.device)
+        self._out_of_range = torch.as_tensor(out_of_range, device=exploration.device)
+        self._slope = torch.tensor([p[1] for p in profiles], dtype=exploration.dtype, device=exploration.device)
+        self.guard_stats["force_limit"] = float(self._limit.min())
+
+    def _guard(self, pressing: torch.Tensor, dz: torch.Tensor) -> torch.Tensor:
+        """Retract above the limit (and hold the planar target, see select_action); below it, cap a downward
+        step by the force it would add at the sponge's stiffest press slope."""
+        c = self.config
+        budget = ((self._limit - pressing).clamp(min=0.0) / self._slope).to(dz.dtype)  # metres of further press
+        capped = dz < -budget
+        over = pressing > self._limit
+        self.guard_stats["capped_steps"] += int((capped & ~over).sum())
+        self.guard_stats["retract_steps"] += int(over.sum())
+        dz = torch.maximum(dz, -budget)
+        return torch.where(over, torch.full_like(dz, c.retract_dz), dz)
+
+    @property
+    def force_limit(self) -> torch.Tensor | None:
+        """The current episode's force limit (N) per batch element (None before the first step)."""
+        return self._limit
 
     def _height_step(self, pressing: torch.Tensor) -> torch.Tensor:
         """The next normal displacement dz (m, negative presses) of the configured height controller."""

@@ -63,10 +63,5 @@ stage "benchmark: Ours+ ingredients and demonstration counts (paper's 40 scenari
   --method "Ours (paper recipe), same seeds=$(seeds_of $MAIN ours_paper)" \
   --output "$OUT/bench_ingredients"
 printf '%-70s %5d s\n' "ablations total" "$(( $(date +%s) - T0 ))" >> "$OUT/timings.txt"
-NOTES=(); [ -f results/NOTES.md ] && NOTES=(--notes results/NOTES.md)
-cat "$MAIN/timings.txt" "$OUT/timings.txt" > "$OUT/all_timings.txt"
-stage "report (with Table IV)" $BIN/adaptive-wiping-bench report --main "$MAIN/bench_paper40" \
-  --unseen "$MAIN/bench_unseen" --ablations "$OUT/bench" \
-  --extra "Ours+ ingredients and demonstration counts (3 seeds, the paper's 40 scenarios)=$OUT/bench_ingredients" \
-  --timings "$OUT/all_timings.txt" "${NOTES[@]}" --output "${REPORT:-results}"
+stage "report (with Table IV)" scripts/report.sh
 cat "$OUT/timings.txt"

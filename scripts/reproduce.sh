@@ -13,6 +13,7 @@ fi
 source scripts/lib.sh
 ENC="$OUT/pretrain/checkpoints/last/pretrained_model"; export ENC OUT
 rm -rf "$OUT"; mkdir -p "$OUT/logs"; : > "$OUT/timings.txt"
+[ "$QUICK" = 1 ] || rm -rf outputs/ablations outputs/faults  # they build on this run
 T0=$(date +%s)
 
 DATA=data/exploration_${EPISODES}
@@ -60,8 +61,10 @@ stage "benchmark: unseen sponges and surfaces (20 scenarios)" $BIN/adaptive-wipi
   --method "Ours+ (24 demos, 24 novel sponges, 10 Hz, exploration ranges)=$(glob ours_multisponge)" \
   --scenarios configs/scenarios/unseen.yaml --output "$OUT/bench_unseen"
 printf '%-70s %5d s\n' "total before the report" "$(( $(date +%s) - T0 ))" >> "$OUT/timings.txt"
-NOTES=()
-[ "$QUICK" = 1 ] || [ ! -f results/NOTES.md ] || NOTES=(--notes results/NOTES.md)
-stage "report" $BIN/adaptive-wiping-bench report --main "$OUT/bench_paper40" --unseen "$OUT/bench_unseen" \
-  --timings "$OUT/timings.txt" "${NOTES[@]}" --output "$REPORT"
+if [ "$QUICK" = 1 ]; then
+  stage "report" $BIN/adaptive-wiping-bench report --main "$OUT/bench_paper40" --unseen "$OUT/bench_unseen" \
+    --timings "$OUT/timings.txt" --output "$REPORT"
+else
+  stage "report" env MAIN="$OUT" REPORT="$REPORT" scripts/report.sh
+fi
 echo; cat "$OUT/timings.txt"; echo "total $(( $(date +%s) - T0 )) s; report: $REPORT/REPORT.md"

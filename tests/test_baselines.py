@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 import torch
+from policy_helpers import REPO, demo_batches, make_policy
 
 from lerobot_adaptive_wiping.baselines.__main__ import build_admittance
 from lerobot_adaptive_wiping.modeling_adaptive_wiping import AdaptiveWipingPolicy
-from policy_helpers import REPO, demo_batches, make_policy
 
 DEMOS_25 = REPO / "datasets" / "demos_normal_2.5hz"
 
@@ -77,7 +77,7 @@ def test_open_loop_baseline_learns_the_height_and_replays_it_without_ft_feedback
     assert policy.trajectory.channels == 3
     batch = next(iter(demo_batches(400, root=DEMOS_25)))
     policy.eval()
-    loss0 = float(policy.forward(batch)[0])
+    loss0 = float(policy.forward(batch)[0].detach())
     opt = torch.optim.Adam(policy.trajectory.parameters(), lr=2e-2)
     policy.train()
     for _ in range(300):
@@ -86,12 +86,12 @@ def test_open_loop_baseline_learns_the_height_and_replays_it_without_ft_feedback
         loss.backward()
         opt.step()
     policy.eval()
-    loss1 = float(policy.forward(batch)[0])
+    loss1 = float(policy.forward(batch)[0].detach())
     assert "height_loss" not in info and loss1 < 0.3 * loss0, (loss0, loss1)
     # Replay: the commanded height follows the generated z waypoints, whatever the FT sensor reads.
     exploration = batch["observation.exploration"][0].numpy()
     runs = []
-    for pressing in (0.0, 30.0):
+    for pressing in (0.0, 5.0):  # below the force limit: the guard stays out of it
         policy.reset()
         z = [0.04]
         for _ in range(25):

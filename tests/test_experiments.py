@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from policy_helpers import REPO
 
 from lerobot_adaptive_wiping.experiments.metrics import log_slope, scenario_table, step_contact, summarise
 from lerobot_adaptive_wiping.experiments.scenarios import ScenarioError, load_scenarios
-from policy_helpers import REPO
 
 
 # ---- metrics -------------------------------------------------------------------------------------------------
@@ -87,14 +87,14 @@ def test_unseen_yaml_scenarios_parse_with_parameter_labels():
         ('{"scenarios": [\n  {"sponge": "normal", "surface": "low"},\n  {"sponge": }\n]}', "line 3"),
         ('{"scenarios": [{"sponge": "normal", "surface": "low", "colour": "red"}]}', r"scenarios\[0\].*colour"),
         ('{"scenarios": [{"sponge": "nope", "surface": "low"}]}', r"scenarios\[0\]\.sponge"),
-        ('{"scenarios": [{"sponges": ["normal", {"stiffness": -1}], "surface": "low"}]}', r"scenarios\[0\]\.sponges\[1\]"),
+        ('{"scenarios": [{"sponges": ["normal", {"stiffness": -1}], "surface": "low"}]}', r"scenarios\[0\]\.sponges\[1\]"),  # noqa: E501
         ('{"scenarios": [{"sponge": "normal", "surface": {"family": "roof"}}]}', r"scenarios\[0\]\.surface"),
-        ('{"scenarios": [{"sponge": "normal", "surface": "low", "env": {"ft_latency_steps": 99}}]}', "ft_latency_steps"),
-        ('{"scenarios": [{"sponge": "normal", "surface": "low", "env": {"sensor": {"noise": 1}}}]}', r"scenarios\[0\]\.env"),
+        ('{"scenarios": [{"sponge": "normal", "surface": "low", "env": {"ft_latency_steps": 99}}]}', "ft_latency_steps"),  # noqa: E501
+        ('{"scenarios": [{"sponge": "normal", "surface": "low", "env": {"sensor": {"noise": 1}}}]}', r"scenarios\[0\]\.env"),  # noqa: E501
         ('{"scenarios": [{"sponge": "normal", "surface": "low", "env": {"control_hz": 5}}]}', "control_hz"),
         ('{"scenarios": [{"sponge": "normal"}]}', "'surface' or 'surfaces'"),
         ('{"scenarios": [{"sponge": "normal", "surface": "low", "reference_force": -3}]}', "reference_force"),
-        ('{"scenarios": [{"sponge": "normal", "surface": "low"}, {"sponge": "normal", "surface": "low"}]}', "duplicate"),
+        ('{"scenarios": [{"sponge": "normal", "surface": "low"}, {"sponge": "normal", "surface": "low"}]}', "duplicate"),  # noqa: E501
         ('{"scenarios": []}', "non-empty"),
     ],
 )  # fmt: skip
@@ -118,11 +118,11 @@ def test_invalid_yaml_is_reported(tmp_path):
 def tiny_bench(encoder_dir, tmp_path_factory):
     """An untrained FT-loop policy and its two AC variants on 3 short scenarios, then the report."""
     from lerobot.policies.factory import make_pre_post_processors
+    from policy_helpers import make_policy
 
     from lerobot_adaptive_wiping.baselines.__main__ import build_admittance
     from lerobot_adaptive_wiping.experiments.report import build_report
     from lerobot_adaptive_wiping.experiments.runner import Method, run_benchmark
-    from policy_helpers import make_policy
 
     root = tmp_path_factory.mktemp("bench")
     policy = make_policy(encoder_dir[0], control_hz=10.0)

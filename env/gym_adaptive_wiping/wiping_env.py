@@ -261,12 +261,13 @@ class WipingEnv(gym.Env):
             keep = t > p.metrics_start_s - 1e-9
             normal = np.concatenate(self._log["normal"])[keep]
             bottom = np.concatenate(self._log["bottom"])[keep]
+        # the peak is over the whole episode, approach included (also when a stop came before metrics_start_s)
+        peak = float(np.concatenate(self._log["normal"]).max()) if self._log["normal"] else 0.0
         if len(normal) == 0:
-            contact, mean, std, peak, bottom_ratio = 0.0, 0.0, 0.0, 0.0, 0.0
+            contact, mean, std, bottom_ratio = 0.0, 0.0, 0.0, 0.0
         else:
             contact = float((normal > p.contact_threshold).mean())
             mean, std = float(normal.mean()), float(normal.std())
-            peak = float(np.concatenate(self._log["normal"]).max())  # the whole episode, approach included
             bottom_ratio = float(bottom.mean())
         ratio = mean / self.reference
         return {

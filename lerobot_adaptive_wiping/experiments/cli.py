@@ -55,7 +55,9 @@ def cmd_report(args) -> int:
             raise ValueError(f"--extra expects TITLE=RUN_FOLDER, got {item!r}")
         title, run = item.split("=", 1)
         extra[title] = run
-    print(build_report(args.main, args.output, args.unseen, args.ablations, extra, args.notes, args.timings))
+    print(
+        build_report(args.main, args.output, args.unseen, args.ablations, extra, args.notes, args.timings, args.faults)
+    )
     return 0
 
 
@@ -80,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--unseen", type=Path, help="run folder of unseen sponges/surfaces")
     p.add_argument("--ablations", type=Path, help="run folder of the Table IV ablations")
     p.add_argument("--extra", action="append", help="TITLE=RUN_FOLDER: another summary section")
+    p.add_argument("--faults", type=Path, help="run folder of the fault matrix (configs/scenarios/faults.json)")
     p.add_argument("--notes", type=Path, help="a markdown file appended to the report (the diagnosis)")
     p.add_argument("--timings", type=Path, help="a text file of stage times, quoted in the report")
     p.add_argument("--output", required=True, type=Path)

@@ -154,6 +154,32 @@ def table4_markdown(records: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def fault_matrix_markdown(records: pd.DataFrame) -> str:
+    """Per fault (the scenario name's prefix) and method: contact, force ratio, peak force vs the guard limit."""
+    r = records.assign(fault=records["scenario"].str.split(" | ", regex=False).str[0])
+    methods = list(dict.fromkeys(r["method"]))
+    lines = [
+        "| fault | "
+        + " | ".join(f"{m}: contact, mean ratio, max force / limit [N], guard eps" for m in methods)
+        + " |",
+        "|" + "---|" * (len(methods) + 1),
+    ]
+    for fault, d in r.groupby("fault", sort=False):
+        cells = []
+        for m in methods:
+            e = d[d["method"] == m]
+            limit = e["force_limit"].min() if "force_limit" in e else float("nan")
+            over = (e["force_max"] / e["force_limit"]).max() if "force_limit" in e else float("nan")
+            tool = int(e["tool_check_failed"].sum()) if "tool_check_failed" in e else 0
+            cells.append(
+                f"{_pct(e['contact'].mean())}, {_pct(e.groupby('scenario')['ratio'].mean().mean())}, "
+                f"{_num(e['force_max'].max(), 0)} / {_num(limit, 0)} (peak/limit {_num(over)}), "
+                f"{int((e['guard_steps'] > 0).sum())}/{len(e)}" + (f", tool check {tool}/{len(e)}" if tool else "")
+            )
+        lines.append(f"| {fault} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 # ---- figures -------------------------------------------------------------------------------------------------
 def _plt():
     import matplotlib
@@ -269,6 +295,7 @@ def build_report(
     extra_runs: dict | None = None,
     notes: str | Path | None = None,
     timings: str | Path | None = None,
+    fault_run: str | Path | None = None,
 ) -> Path:
     """Write REPORT.md, summary.json and figures/ under ``output``; returns the REPORT.md path."""
     output = Path(output)
@@ -297,7 +324,8 @@ def build_report(
         "median ratio are over scenarios (each averaged over seeds and episodes); *cells within +-20 %* counts every "
         "(seed, scenario) pair, so seeds cannot cancel out. beta = slope of log force vs log F(1 cm of the "
         "exploratory press) across sponges, per seed (mean +- std); the references' own slope is the target. "
-        "Guard eps = episodes where the policy's force guard fired (a reading above `max_press_force`); safety "
+        "Guard eps = episodes where the policy's force guard retracted (a reading above the episode's force limit); "
+        "safety "
         "stops = the env's 150 N limit ended the episode.",
         "",
     ]
@@ -353,6 +381,19 @@ def build_report(
         out_json[title] = {"summary": summarise(e).to_dict("records")}
         md += [f"## {title}", "", summary_markdown(summarise(e)), ""]
 
+    if fault_run:
+        f = load_records(fault_run)
+        out_json["faults"] = {"run": json.loads((Path(fault_run) / "run.json").read_text())}
+        md += [
+            "## Fault matrix (FT faults, latency, a rigid tool)",
+            "",
+            f"{len(f)} episodes; each cell: contact, mean force ratio, the largest peak force against the smallest "
+            "per-episode guard limit (and the largest peak/limit ratio of any episode), episodes with a guard "
+            "retreat. A rigid tool's ratio is against the normal sponge's reference, only for scale.",
+            "",
+            fault_matrix_markdown(f),
+            "",
+        ]
     figure_box(table if len(table) else records, figs / "ratio_box.png")
     figure_lines(
         records,

@@ -110,12 +110,9 @@ def run_episode(job: dict) -> dict:
     pre.reset()
     post.reset()
     forces, times, readings, heights = [], [], [], []
-    guard_steps = 0
     while True:
         batch = preprocess_observation({k: np.asarray(v)[None] for k, v in obs.items()})
         batch["task"] = [env.task_description]
-        if -float(obs["force_torque"][2]) > policy.config.max_press_force:
-            guard_steps += 1
         with torch.inference_mode():
             action = post(policy.select_action(pre(batch)))
         obs, _, terminated, truncated, info = env.step(np.asarray(action[0], dtype=np.float32))
@@ -152,7 +149,10 @@ def run_episode(job: dict) -> dict:
         "bottom_out": info["bottom_out_ratio"],
         "safety_stop": bool(info["safety_stop"]),
         "physics_error": info["physics_error"],
-        "guard_steps": guard_steps,
+        "guard_steps": policy.guard_stats["retract_steps"],
+        "guard_capped_steps": policy.guard_stats["capped_steps"],
+        "force_limit": policy.guard_stats["force_limit"],
+        "tool_check_failed": policy.guard_stats["tool_check_failed"],
         "proxy": force_at_depth(obs["exploration"], 0.01),
         "steps": len(forces),
     }
