@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
+from safetensors import SafetensorError
 from torch.nn import functional as F
 
 from .baselines.admittance import AdmittanceGains, AdmittanceLaw
@@ -31,6 +32,10 @@ VAE_PREFIX = "sponge_vae."
 
 class EncoderLoadError(RuntimeError):
     """The pre-trained sponge encoder could not be loaded; the message names the path and the reason."""
+
+
+class CheckpointError(RuntimeError):
+    """A policy checkpoint is unusable; the message names the file and what is wrong with it."""
 
 
 class ToolCheckError(RuntimeError):
@@ -66,7 +71,6 @@ def _resolve_checkpoint(path_or_repo: str) -> Path:
 
 def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[str, torch.Tensor]:
     """The VAE weights of a pre-training checkpoint, checked against ``config``'s VAE sizes."""
-    from safetensors import SafetensorError
     from safetensors.torch import load_file
 
     root = _resolve_checkpoint(path_or_repo)
@@ -97,6 +101,20 @@ def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[
     if not vae:
         raise EncoderLoadError(f"sponge encoder weights {weights} hold no '{VAE_PREFIX}*' tensors")
     return vae
+
+
+def _check_checkpoint_config(root: Path) -> None:
+    """A clear error for a checkpoint folder whose config is missing, not JSON or of another policy type."""
+    cfg = root / "config.json"
+    if not cfg.is_file():
+        raise CheckpointError(f"{root} is not a policy checkpoint: no config.json")
+    try:
+        saved = json.loads(cfg.read_text())
+    except json.JSONDecodeError as exc:
+        raise CheckpointError(f"{cfg} is not valid JSON ({exc})") from exc
+    if not isinstance(saved, dict) or saved.get("type") != "adaptive_wiping":
+        got = saved.get("type") if isinstance(saved, dict) else saved
+        raise CheckpointError(f"{cfg}: policy type is {got!r}, expected 'adaptive_wiping'")
 
 
 MODEL_CARD_SECTION = """
@@ -138,6 +156,9 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
     def from_pretrained(cls, pretrained_name_or_path, *args, config=None, **kwargs):
         """As LeRobot's, but the config always knows it is being restored, so ``__init__`` neither fetches
         the encoder again (the checkpoint has it) nor refits statistics (the checkpoint has them)."""
+        local = Path(str(pretrained_name_or_path))
+        if config is None and local.is_dir():
+            _check_checkpoint_config(local)
         if config is None:
             config = AdaptiveWipingConfig.from_pretrained(
                 pretrained_name_or_path,
@@ -157,7 +178,12 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
             )
         if config.pretrained_path is None:
             config.pretrained_path = str(pretrained_name_or_path)
-        return super().from_pretrained(pretrained_name_or_path, *args, config=config, **kwargs)
+        try:
+            return super().from_pretrained(pretrained_name_or_path, *args, config=config, **kwargs)
+        except SafetensorError as exc:
+            raise CheckpointError(
+                f"{local / 'model.safetensors'} is unreadable (truncated or corrupt?): {exc}"
+            ) from exc
 
     def __init__(self, config: AdaptiveWipingConfig, dataset_stats: dict | None = None, dataset_meta=None, **kwargs):
         super().__init__(config)

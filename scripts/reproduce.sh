@@ -39,10 +39,15 @@ for s in $SEEDS; do
   echo "ours_multisponge configs/train_policy_multisponge_10hz.json $s --steps=$STEPS_10 --save_freq=$STEPS_10" >> "$JOBFILE"
 done
 stage "policy training: Ours (paper), Baseline (open loop), Ours+ (multi-sponge); seeds $SEEDS" train_all "$JOBFILE"
-build_ac() {
-  for s in $SEEDS; do for v in paper stable; do
-    $PY -m lerobot_adaptive_wiping.baselines admittance --policy "$(ckpt ours_paper $s)" --variant $v \
-      --output "$OUT/ac_$v/seed$s" > /dev/null; done; done
+build_ac() {  # one process for all (each python start-up costs ~8 s)
+  $PY - "$OUT" $SEEDS <<'PYEOF'
+import sys
+from lerobot_adaptive_wiping.baselines.__main__ import build_admittance
+out = sys.argv[1]
+for s in sys.argv[2:]:
+    for v in ("paper", "stable"):
+        build_admittance(f"{out}/ours_paper/seed{s}/checkpoints/last/pretrained_model", f"{out}/ac_{v}/seed{s}", v)
+PYEOF
 }
 stage "admittance baselines (planar motion of each Ours seed)" build_ac
 

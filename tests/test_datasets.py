@@ -263,7 +263,8 @@ def test_validate_rejects_a_non_dataset_and_the_wrong_kind(tmp_path, capsys):
     assert cli(["validate", "--root", str(tmp_path), "--kind", "exploration"]) == 2
     assert "not a LeRobotDataset" in capsys.readouterr().err
     assert cli(["validate", "--root", str(SHIPPED / "demos_normal_10hz"), "--kind", "exploration"]) == 2
-    assert "has 100 frames, expected 400" in capsys.readouterr().err  # a demonstration is no exploration
+    # a demonstration is no exploration
+    assert "unexpected feature 'contact_force' (not in the exploration schema" in capsys.readouterr().err
 
 
 @pytest.mark.slow

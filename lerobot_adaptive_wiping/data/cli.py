@@ -26,7 +26,7 @@ from gym_adaptive_wiping.specs import parse_spec
 
 from ..paper_numbers import TABLE1 as PAPER_REFERENCES  # |N|: (average, std)
 from .card import render_card, write_card
-from .features import DatasetSchemaError, stats_checksum, validate_dataset
+from .features import DatasetSchemaError, check_files, stats_checksum, validate_dataset
 from .generate import DemonstrationJob, ExplorationJob, generate_demonstrations, generate_exploration
 
 METRICS_START_S = 2.0  # as the env's metrics: the approach before 2 s is not wiping
@@ -287,6 +287,7 @@ def cmd_validate(args) -> dict:
     root = Path(args.root)
     if not (root / "meta" / "info.json").is_file():
         raise DatasetSchemaError(f"dataset {root}: not a LeRobotDataset (no meta/info.json)")
+    check_files(root)
     ds = LeRobotDataset(args.repo_id, root=root)
     validate_dataset(ds, args.kind, expected_fps=args.fps)
     return {"dataset": str(root), "kind": args.kind, "episodes": ds.meta.total_episodes, "valid": True}

@@ -15,6 +15,7 @@ Two kinds of dataset:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from gym_adaptive_wiping.simulation import EXPLORATION_SAMPLES, SAMPLE_HZ
@@ -57,10 +58,18 @@ class DatasetSchemaError(ValueError):
     """A dataset does not match what our tools expect; the message names the dataset and the feature."""
 
 
+LEROBOT_FEATURES = ("timestamp", "frame_index", "episode_index", "index", "task_index")
+
+
 def validate_features(name: str, features: dict, kind: str, fps: int | None = None, expected_fps=None) -> None:
     """Check a dataset's feature dict (``meta.features``) and fps against the schema of ``kind``."""
     if kind not in KINDS:
         raise ValueError(f"unknown dataset kind {kind!r}; expected one of {sorted(KINDS)}")
+    extra = sorted(set(features) - set(KINDS[kind]) - set(LEROBOT_FEATURES))
+    if extra:
+        raise DatasetSchemaError(
+            f"dataset {name}: unexpected feature {extra[0]!r} (not in the {kind} schema; all unexpected: {extra})"
+        )
     for key, spec in KINDS[kind].items():
         if key not in features:
             raise DatasetSchemaError(f"dataset {name}: missing feature {key!r} (expected {spec})")
@@ -76,6 +85,21 @@ def validate_features(name: str, features: dict, kind: str, fps: int | None = No
             )
     if expected_fps is not None and fps != expected_fps:
         raise DatasetSchemaError(f"dataset {name}: fps is {fps}, expected {expected_fps}")
+
+
+def check_files(root) -> None:
+    """Every parquet file of a dataset must open (footer and schema readable): a truncated or corrupt file
+    is named before LeRobot or ``datasets`` fail deep inside their loaders."""
+    import pyarrow.parquet as pq
+
+    root = Path(root)
+    for path in sorted(root.rglob("*.parquet")):
+        try:
+            pq.ParquetFile(path).metadata  # noqa: B018  (reading the footer is the check)
+        except Exception as exc:  # pyarrow raises ArrowInvalid/OSError variants
+            raise DatasetSchemaError(
+                f"dataset {root}: {path.relative_to(root)} is truncated or corrupt ({type(exc).__name__}: {exc})"
+            ) from exc
 
 
 def validate_values(name: str, key: str, values: np.ndarray) -> None:
