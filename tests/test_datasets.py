@@ -335,3 +335,11 @@ def test_demos_over_novel_sponges_from_the_cli(tmp_path, capsys):
     assert params["sponge_params"][params["episode_index"] == 1][0][0] == pytest.approx(novel_sponges(3)[1].stiffness)
     assert cli(["demos", "--root", str(tmp_path / "x"), "--sponges", "novel:many"]) == 2
     assert "novel:N" in capsys.readouterr().err
+
+
+def test_plot_draws_an_episode_and_names_a_missing_one(tmp_path, capsys):
+    out = tmp_path / "ep.png"
+    assert cli(["plot", "--root", str(SHIPPED / "demos_normal_10hz"), "--episode", "1", "--output", str(out)]) == 0
+    assert out.stat().st_size > 20_000
+    assert cli(["plot", "--root", str(SHIPPED / "demos_normal_10hz"), "--episode", "99", "--output", str(out)]) == 2
+    assert "no episode 99 (it has 8 episodes)" in capsys.readouterr().err
