@@ -7,13 +7,14 @@ export HF_HUB_OFFLINE ?= 1
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: help venv test test-fast reproduce reproduce-quick ablations faults benchmark lint clean
+.PHONY: help venv test test-fast reproduce reproduce-quick ablations ablations-ours faults benchmark lint clean
 
 help:
 	@echo "make test       - run the test suite (creates .venv on first use)"
 	@echo "make reproduce  - the main job: data, pre-training, training (5 seeds), Tables II/III -> results/REPORT.md"
 	@echo "make reproduce-quick - the same on small schedules, one seed (a first look, ~4 min)"
-	@echo "make ablations  - Table IV and our ablations (after make reproduce, ~17 min)"
+	@echo "make ablations  - Table IV, the paper's ablations (after make reproduce)"
+	@echo "make ablations-ours - what makes Ours+ work: demonstration counts, rate, normalisation (after make reproduce)"
 	@echo "make faults     - the fault matrix: FT faults, latency, a rigid tool (after make reproduce, ~5 min)"
 	@echo "make benchmark  - physics speed figures"
 	@echo "make lint       - ruff"
@@ -41,7 +42,10 @@ reproduce-quick: $(STAMP)
 	QUICK=1 scripts/reproduce.sh
 
 ablations: $(STAMP)
-	scripts/ablations.sh
+	SET=table4 scripts/ablations.sh
+
+ablations-ours: $(STAMP)
+	SET=ours scripts/ablations.sh
 
 faults: $(STAMP)
 	scripts/faults.sh
