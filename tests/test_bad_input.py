@@ -180,3 +180,13 @@ def test_lerobot_train_resumes_from_its_last_checkpoint_on_the_same_curve(encode
     # same curve: the resumed loss matches the uninterrupted run's (batches differ only by the sampler state)
     assert resumed[40] == pytest.approx(full[40], rel=0.25), (full, resumed)
     assert (part / "checkpoints" / "000040").is_dir()
+
+
+def test_single_frame_episodes_are_rejected(tmp_path, capsys):
+    from lerobot_adaptive_wiping.data import generate
+
+    job = generate.DemonstrationJob(seed=0, sponges=("normal",), fps=10, episode_length_s=0.1)
+    root = tmp_path / "short"
+    generate.generate_demonstrations(root, "local/short", job, num_episodes=2)
+    assert data_cli(["validate", "--root", str(root), "--kind", "demonstration"]) == 2
+    assert "empty or single-frame episodes (lengths [1, 1])" in capsys.readouterr().err
