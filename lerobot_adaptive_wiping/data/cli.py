@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 from gym_adaptive_wiping import NAMED_SPONGES, get_sponge, get_surface
 from gym_adaptive_wiping.sensor import get_sensor
-from gym_adaptive_wiping.sponges import novel_sponges
 from gym_adaptive_wiping.specs import parse_spec
+from gym_adaptive_wiping.sponges import novel_sponges
 
 from ..paper_numbers import TABLE1 as PAPER_REFERENCES  # |N|: (average, std)
 from .card import render_card, write_card
