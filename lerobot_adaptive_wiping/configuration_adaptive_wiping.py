@@ -225,9 +225,17 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             value = getattr(self, name)
             if not 0.0 <= value < 1.0:
                 raise ValueError(f"{name} must be in [0, 1), got {value!r}")
-        for name in ("vae_beta", "trajectory_loss_weight"):
-            if not math.isfinite(getattr(self, name)) or getattr(self, name) < 0:
-                raise ValueError(f"{name} must be a finite number >= 0, got {getattr(self, name)!r}")
+        for name in (
+            "vae_beta",
+            "trajectory_loss_weight",
+            "admittance_mass",
+            "admittance_damping",
+            "admittance_stiffness",
+            "admittance_stable_damping",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         for name in (
             "pretrain_lr",
             "lr",
@@ -255,10 +263,6 @@ class AdaptiveWipingConfig(PreTrainedConfig):
             raise ValueError(f"tool_check must be one of {TOOL_CHECKS}, got {self.tool_check!r}")
         if self.height_control not in HEIGHT_CONTROLS:
             raise ValueError(f"height_control must be one of {HEIGHT_CONTROLS}, got {self.height_control!r}")
-        for name in ("admittance_mass", "admittance_damping", "admittance_stiffness", "admittance_stable_damping"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         if not 0 < self.admittance_target_depth <= 0.02:
             raise ValueError(
                 "admittance_target_depth must be in (0, 0.02] m (the exploratory press), "

@@ -74,18 +74,10 @@ def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[
     from safetensors.torch import load_file
 
     root = _resolve_checkpoint(path_or_repo)
-    cfg_file, weights = root / "config.json", root / "model.safetensors"
-    for f in (cfg_file, weights):
-        if not f.is_file():
-            raise EncoderLoadError(f"sponge encoder checkpoint {root}: missing {f.name}")
-    try:
-        saved = json.loads(cfg_file.read_text())
-    except json.JSONDecodeError as exc:
-        raise EncoderLoadError(f"sponge encoder checkpoint {cfg_file}: invalid JSON ({exc})") from exc
-    if saved.get("type") != "adaptive_wiping":
-        raise EncoderLoadError(
-            f"sponge encoder checkpoint {root}: config type is {saved.get('type')!r}, expected 'adaptive_wiping'"
-        )
+    saved = _read_checkpoint_config(root, EncoderLoadError, "sponge encoder checkpoint")
+    weights = root / "model.safetensors"
+    if not weights.is_file():
+        raise EncoderLoadError(f"sponge encoder checkpoint {root}: missing {weights.name}")
     for key in ("exploration_length", "exploration_channels", "vae_frame_hidden", "latent_dim"):
         if saved.get(key) != getattr(config, key):
             raise EncoderLoadError(
@@ -103,18 +95,20 @@ def load_encoder_state(path_or_repo: str, config: AdaptiveWipingConfig) -> dict[
     return vae
 
 
-def _check_checkpoint_config(root: Path) -> None:
-    """A clear error for a checkpoint folder whose config is missing, not JSON or of another policy type."""
+def _read_checkpoint_config(root: Path, error: type[Exception], what: str) -> dict:
+    """The config.json of an adaptive_wiping checkpoint folder, or ``error`` naming the file and the fault
+    (missing, not JSON, another policy type). Serves the policy loader and the sponge-encoder loader."""
     cfg = root / "config.json"
     if not cfg.is_file():
-        raise CheckpointError(f"{root} is not a policy checkpoint: no config.json")
+        raise error(f"{what} {root}: missing config.json")
     try:
         saved = json.loads(cfg.read_text())
     except json.JSONDecodeError as exc:
-        raise CheckpointError(f"{cfg} is not valid JSON ({exc})") from exc
+        raise error(f"{what} {cfg} is not valid JSON ({exc})") from exc
     if not isinstance(saved, dict) or saved.get("type") != "adaptive_wiping":
         got = saved.get("type") if isinstance(saved, dict) else saved
-        raise CheckpointError(f"{cfg}: policy type is {got!r}, expected 'adaptive_wiping'")
+        raise error(f"{what} {cfg}: config type is {got!r}, expected 'adaptive_wiping'")
+    return saved
 
 
 MODEL_CARD_SECTION = """
@@ -158,7 +152,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         the encoder again (the checkpoint has it) nor refits statistics (the checkpoint has them)."""
         local = Path(str(pretrained_name_or_path))
         if config is None and local.is_dir():
-            _check_checkpoint_config(local)
+            _read_checkpoint_config(local, CheckpointError, "policy checkpoint")
         if config is None:
             config = AdaptiveWipingConfig.from_pretrained(
                 pretrained_name_or_path,
@@ -537,12 +531,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         }
 
     def _z_target(self, step: int) -> torch.Tensor:
-        c = self.config
-        k = min(step / (c.control_hz * c.waypoint_period_s), c.num_waypoints - 1)
-        k0 = int(math.floor(k))
-        k1 = min(k0 + 1, c.num_waypoints - 1)
-        frac = k - k0
-        return (1 - frac) * self._z_waypoints[:, k0] + frac * self._z_waypoints[:, k1]
+        return self._interpolate(self._z_waypoints, step)
 
     @property
     def admittance_target(self) -> torch.Tensor | None:
@@ -550,12 +539,16 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         return None if self._admittance is None else self._admittance["target"]
 
     def _planar_target(self, step: int) -> torch.Tensor:
+        return self._interpolate(self._waypoints, step)
+
+    def _interpolate(self, waypoints: torch.Tensor, step: int) -> torch.Tensor:
+        """Waypoints (B, K, ...) at control step ``step``: linear between waypoints, held after the last."""
         c = self.config
         k = step / (c.control_hz * c.waypoint_period_s)
         k0 = min(int(math.floor(k)), c.num_waypoints - 1)
         k1 = min(k0 + 1, c.num_waypoints - 1)
         frac = min(max(k - k0, 0.0), 1.0)
-        return (1 - frac) * self._waypoints[:, k0] + frac * self._waypoints[:, k1]
+        return (1 - frac) * waypoints[:, k0] + frac * waypoints[:, k1]
 
     # ---- analysis helpers -----------------------------------------------------------------------------
     @torch.no_grad()

@@ -135,20 +135,8 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
         unknown = set(entry) - ENTRY_KEYS
         if unknown:
             raise ScenarioError(f"{where}: unknown field(s) {sorted(unknown)}; expected from {sorted(ENTRY_KEYS)}")
-        sponges = _one_or_many(where, entry, "sponge", "sponges")
-        surfaces = _one_or_many(where, entry, "surface", "surfaces")
-        for j, s in enumerate(sponges):
-            try:
-                get_sponge(s)
-            except (TypeError, ValueError, KeyError) as exc:
-                field_name = f"sponges[{j}]" if "sponges" in entry else "sponge"
-                raise ScenarioError(f"{where}.{field_name}: {exc}") from exc
-        for j, s in enumerate(surfaces):
-            try:
-                get_surface(s)
-            except (TypeError, ValueError, KeyError) as exc:
-                field_name = f"surfaces[{j}]" if "surfaces" in entry else "surface"
-                raise ScenarioError(f"{where}.{field_name}: {exc}") from exc
+        sponges = _one_or_many(where, entry, "sponge", "sponges", get_sponge)
+        surfaces = _one_or_many(where, entry, "surface", "surfaces", get_surface)
         env = {**default_env, **_check_env(where, entry.get("env", {}))}
         ref = entry.get("reference_force")
         if ref is not None and (not isinstance(ref, (int, float)) or isinstance(ref, bool) or not ref > 0):
@@ -170,12 +158,20 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
     return out
 
 
-def _one_or_many(where: str, entry: dict, one: str, many: str) -> list:
+def _one_or_many(where: str, entry: dict, one: str, many: str, resolve) -> list:
+    """The entry's ``one`` value or ``many`` list, each checked by ``resolve`` (errors name the field)."""
     if (one in entry) == (many in entry):
         raise ScenarioError(f"{where}: give exactly one of {one!r} or {many!r}")
     if one in entry:
-        return [entry[one]]
-    values = entry[many]
-    if not isinstance(values, list) or not values:
-        raise ScenarioError(f"{where}.{many}: expected a non-empty list, got {values!r}")
+        values, names = [entry[one]], [one]
+    else:
+        values = entry[many]
+        if not isinstance(values, list) or not values:
+            raise ScenarioError(f"{where}.{many}: expected a non-empty list, got {values!r}")
+        names = [f"{many}[{j}]" for j in range(len(values))]
+    for value, name in zip(values, names, strict=True):
+        try:
+            resolve(value)
+        except (TypeError, ValueError, KeyError) as exc:
+            raise ScenarioError(f"{where}.{name}: {exc}") from exc
     return values
