@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from gym_adaptive_wiping import NAMED_SPONGES, get_sponge, get_surface
+from gym_adaptive_wiping import NAMED_SPONGES, default_config, get_sponge, get_surface
 from gym_adaptive_wiping.sensor import get_sensor
 from gym_adaptive_wiping.specs import parse_spec
 from gym_adaptive_wiping.sponges import novel_sponges
@@ -31,7 +31,7 @@ from .card import render_card, write_card
 from .features import DatasetSchemaError, check_files, stats_checksum, validate_dataset
 from .generate import DemonstrationJob, ExplorationJob, generate_demonstrations, generate_exploration
 
-METRICS_START_S = 2.0  # as the env's metrics: the approach before 2 s is not wiping
+METRICS_START_S = default_config().metrics_start_s  # as the env's metrics: the approach is not wiping
 
 
 def _positive_int(text: str) -> int:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from gym_adaptive_wiping import default_config
 from tqdm import tqdm
 
 from .metrics import step_contact
@@ -27,8 +28,9 @@ from .scenarios import Scenario
 
 REPO = Path(__file__).resolve().parents[2]
 REFERENCE_DEMOS = 2  # demonstrations per custom sponge for its reference force (as the shipped references)
-CONTACT_THRESHOLD = 1.0  # N
-METRICS_START_S = 2.0  # s: the approach is not wiping
+# The env's own metric definitions (one source): a step presses above 1 N; the approach before 2 s is not wiping.
+CONTACT_THRESHOLD = default_config().contact_threshold
+METRICS_START_S = default_config().metrics_start_s
 
 
 @dataclass(frozen=True)
