@@ -294,19 +294,23 @@ def _commit() -> str:
         return "unknown"
 
 
+def _episodes(run_dir: str | Path) -> list[dict]:
+    path = Path(run_dir) / "episodes.jsonl"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist: run `adaptive-wiping-bench run --output {run_dir}` first")
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
 def load_records(run_dir: str | Path):
     """The episode records of a run folder as a DataFrame (traces dropped)."""
     import pandas as pd
 
-    path = Path(run_dir) / "episodes.jsonl"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} does not exist: run `adaptive-wiping-bench run --output {run_dir}` first")
-    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    rows = _episodes(run_dir)
     for r in rows:
         r.pop("trace", None)
     return pd.DataFrame(rows)
 
 
 def load_traces(run_dir: str | Path) -> list[dict]:
-    path = Path(run_dir) / "episodes.jsonl"
-    return [r for r in (json.loads(line) for line in path.read_text().splitlines() if line.strip()) if "trace" in r]
+    """The records that kept their step traces (the first seed's first episodes)."""
+    return [r for r in _episodes(run_dir) if "trace" in r]
