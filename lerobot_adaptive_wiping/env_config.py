@@ -39,6 +39,8 @@ class AdaptiveWipingEnvConfig(EnvConfig):
             evaluated episode to this file; lerobot-eval does not forward ``info``.
         render_mode: ``rgb_array`` so that lerobot-eval can write videos.
         render_width, render_height: video frame size.
+        render_force_overlay: draw the contact force, the FT reading and the reference along the bottom of
+            each video frame (``--env.render_force_overlay=false`` for the bare scene).
     """
 
     task: str | None = "Wipe-v0"
@@ -52,6 +54,7 @@ class AdaptiveWipingEnvConfig(EnvConfig):
     render_mode: str = "rgb_array"
     render_width: int = 320
     render_height: int = 240
+    render_force_overlay: bool = True
     features: dict[str, PolicyFeature] = field(
         default_factory=lambda: {
             "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(3,)),
@@ -88,6 +91,7 @@ class AdaptiveWipingEnvConfig(EnvConfig):
             "render_mode": self.render_mode or None,
             "render_width": self.render_width,
             "render_height": self.render_height,
+            "render_force_overlay": self.render_force_overlay,
         }
         if self.sponge:
             kwargs["sponge"] = parse_spec(self.sponge, "env.sponge")

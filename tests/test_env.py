@@ -224,6 +224,49 @@ def test_render_returns_an_image(task):
     env.close()
 
 
+def _strip_rows(frame, colour):
+    """Rows of the frame's right edge that carry exactly ``colour`` (the label text stays at the left)."""
+    edge = frame[:, -3]
+    return sorted(set(np.flatnonzero((edge == np.array(colour, np.uint8)).all(axis=1)).tolist()))
+
+
+@pytest.mark.parametrize("level, where", [(1.0, "reference"), (0.0, "bottom"), (5.0, "top")])
+def test_force_strip_draws_the_force_at_its_height(level, where):
+    from gym_adaptive_wiping.overlay import CONTACT_COLOUR, STRIP_FRACTION, draw_force_strip, force_row
+
+    h, w, ref = 120, 200, 20.0
+    t = np.linspace(0.0, 10.0, 1001)
+    out = draw_force_strip(
+        np.zeros((h, w, 3), np.uint8), contact_t=t, contact_force=np.full_like(t, level * ref),
+        sensor_t=np.zeros(0), sensor_force=np.zeros(0), reference=ref, duration=10.0, band=0.2,
+    )  # fmt: skip
+    top = h - int(round(STRIP_FRACTION * h))
+    expected = {"reference": force_row(ref, ref, top, h - top), "bottom": h - 1, "top": top}[where]
+    assert _strip_rows(out, CONTACT_COLOUR) == [int(expected)]
+    assert (out[:top] == 0).all()  # the scene above the strip is untouched
+
+
+def test_rendered_frames_carry_the_force_strip_only_at_the_bottom():
+    from gym_adaptive_wiping.overlay import CONTACT_COLOUR, STRIP_FRACTION, force_row
+
+    frames = {}
+    for overlay in (True, False):
+        env = make("WipeHigh-v0", render_mode="rgb_array", render_width=160, render_height=120,
+                   render_force_overlay=overlay)  # fmt: skip
+        env.reset(seed=0)
+        for _ in range(100):  # press to ~the reference, hold to the end: the trace reaches the right edge
+            f = env.unwrapped._log["normal"][-1][-1] if env.unwrapped._log["normal"] else 0.0
+            dz = -0.002 if f < env.unwrapped.reference else 0.0
+            *_, info = env.step(np.array([0, 0, dz], np.float32))
+        frames[overlay] = env.render()
+        ref, force = env.unwrapped.reference, info["normal_force"]
+        env.close()
+    top = 120 - int(round(STRIP_FRACTION * 120))
+    assert (frames[True][:top] == frames[False][:top]).all()
+    assert (frames[True][top:] != frames[False][top:]).any(axis=2).mean() > 0.3
+    assert abs(_strip_rows(frames[True], CONTACT_COLOUR)[-1] - force_row(force, ref, top, 120 - top)) <= 1
+
+
 def test_control_rate_is_a_parameter():
     for hz, steps in ((2.5, 25), (10, 100), (50, 500)):
         env = make(control_hz=hz)

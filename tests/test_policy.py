@@ -276,6 +276,15 @@ def test_lerobot_train_both_stages_and_lerobot_eval(tmp_path):
     assert info["overall"]["n_episodes"] == 1
     line = json.loads(metrics.read_text().splitlines()[0])
     assert line["episode_steps"] == 30 and 0.0 <= line["contact_ratio"] <= 1.0
+    # the episode's video (PyAV must be installed: lerobot-eval's writer thread fails silently without it)
+    import av
+
+    (video,) = info["overall"]["video_paths"]
+    with av.open(video) as container:
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+    assert len(frames) == 30 and frames[0].shape == (240, 320, 3)
+    strip = frames[-1][-60:].astype(float)  # the force strip: a darkened band with the traces over it
+    assert strip.mean() < frames[-1][:120].astype(float).mean()
 
 
 def test_model_card_names_the_paper_the_dataset_and_the_encoder(encoder_dir, monkeypatch):

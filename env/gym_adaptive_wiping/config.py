@@ -33,6 +33,7 @@ class WipingEnvParams:
     metrics_path: str | None = None  # append one JSON line per finished episode here (lerobot-eval drops info)
     render_width: int = 320  # rgb_array size, pixels
     render_height: int = 240
+    render_force_overlay: bool = True  # draw contact force and FT reading vs the reference along rendered frames
     task_frame_ft: bool = True  # FT observation in the task frame (True) or the robot base frame (False)
 
     def __post_init__(self) -> None:
@@ -75,6 +76,9 @@ class WipingEnvParams:
             raise ValueError(f"reference_force must be positive or None, got {self.reference_force}")
         if self.render_width < 16 or self.render_height < 16:
             raise ValueError(f"render size must be at least 16x16, got {self.render_width}x{self.render_height}")
+        for name in ("render_force_overlay", "task_frame_ft"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
     @property
     def physics_steps_per_control(self) -> int:

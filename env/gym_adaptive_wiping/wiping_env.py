@@ -15,6 +15,7 @@ from gymnasium import spaces
 
 from .config import WipingEnvParams, default_config
 from .controller import desired_rotation
+from .overlay import draw_force_strip
 from .sensor import get_sensor
 from .simulation import (
     EXPLORATION_SAMPLES,
@@ -84,6 +85,13 @@ class WipingEnv(gym.Env):
     Every field of :class:`WipingEnvParams` (see ``default_config()``), as keyword arguments or as
     ``params=``; ``render_mode`` is ``None`` or ``"rgb_array"``. Per-episode ``reset(options=...)`` accepts
     ``sponge`` and ``surface`` overrides.
+
+    ## Rendering
+    ``rgb_array`` frames follow the TCP from a camera that shows sponge and surface (shadows off: fast on
+    CPU). With ``render_force_overlay`` (default) a strip along the bottom plots, over the episode's time
+    axis, the true contact normal force (orange, 100 Hz), the FT reading the policy sees (-Fz in the task
+    frame, blue, per control step), the reference (white) and the success band (green); full scale is twice
+    the reference.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -174,7 +182,7 @@ class WipingEnv(gym.Env):
         self._step = 0
         self._counted = counted
         self._episode_active = True
-        self._log = {"normal": [], "time": [], "bottom": []}
+        self._log = {"normal": [], "time": [], "bottom": [], "sensor": [], "sensor_time": []}
         self._last_wrench_world = np.zeros(6)
         self._ft_history = deque([np.zeros(6)] * (p.ft_latency_steps + 1), maxlen=p.ft_latency_steps + 1)
         self.task_description = f"wipe the {self.surface.name} surface with the {self.sponge.name} sponge"
@@ -220,6 +228,8 @@ class WipingEnv(gym.Env):
         t_end = self._step / p.control_hz
         if samples is not None:
             self._record(samples, t_end)
+        self._log["sensor"].append(-float(self._wrench_task(self._ft_history[0])[2]))  # pressing, as observed
+        self._log["sensor_time"].append(t_end)
         normal = samples.normal_force if samples is not None else np.zeros(1)
         in_contact = normal > p.contact_threshold
         mean_force = float(normal.mean())
@@ -347,7 +357,20 @@ class WipingEnv(gym.Env):
         cam.azimuth = 135.0 if self.surface is None or self.surface.family == "table" else 165.0
         cam.elevation = -25.0
         self._renderer.update_scene(self.sim.data, camera=cam, scene_option=self._scene_option)
-        return self._renderer.render().copy()
+        frame = self._renderer.render().copy()
+        if not self.params.render_force_overlay or self.sponge is None:
+            return frame
+        log = self._log
+        return draw_force_strip(
+            frame,
+            contact_t=np.concatenate(log["time"]) if log["time"] else np.zeros(0),
+            contact_force=np.concatenate(log["normal"]) if log["normal"] else np.zeros(0),
+            sensor_t=np.asarray(log["sensor_time"]),
+            sensor_force=np.asarray(log["sensor"]),
+            reference=self.reference,
+            duration=self.params.episode_length_s,
+            band=self.params.success_band,
+        )
 
     def close(self):
         if self._renderer is not None:
