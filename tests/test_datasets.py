@@ -343,3 +343,54 @@ def test_plot_draws_an_episode_and_names_a_missing_one(tmp_path, capsys):
     assert out.stat().st_size > 20_000
     assert cli(["plot", "--root", str(SHIPPED / "demos_normal_10hz"), "--episode", "99", "--output", str(out)]) == 2
     assert "no episode 99 (it has 8 episodes)" in capsys.readouterr().err
+
+
+def _rrd_chunks(path):
+    """entity path -> {column name: values} of an .rrd file, static and temporal chunks merged."""
+    import rerun as rr
+
+    out: dict[str, dict[str, list]] = {}
+    for chunk in rr.recording.load_recording(str(path)).chunks():
+        batch = chunk.to_record_batch()
+        cols = out.setdefault(chunk.entity_path, {})
+        for name in batch.schema.names:
+            cols.setdefault(name, []).extend(batch.column(name).to_pylist())
+    return out
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_viz_logs_every_channel_named_with_the_dataset_values(tmp_path):
+    root = SHIPPED / "demos_normal_10hz"
+    out = tmp_path / "ep2.rrd"
+    assert cli(["viz", "--root", str(root), "--episode", "2", "--save", str(out)]) == 0
+    assert not list(tmp_path.glob("*.tmp"))  # written whole, then moved into place
+    chunks = _rrd_chunks(out)
+    names = {path: cols["SeriesLines:names"][0] for path, cols in chunks.items() if "SeriesLines:names" in cols}
+    assert names["/force_torque/force"] == ["fx [N]", "fy [N]", "fz [N]"]
+    assert names["/force_torque/torque"] == ["tx [N m]", "ty [N m]", "tz [N m]"]
+    assert names["/normal_force"] == ["true contact force [N]", "target force [N]"]
+    assert names["/action"] == ["x", "y", "dz"] and len(names["/exploration/force"]) == 3
+    ds = load(root)
+    table = ds.hf_dataset.with_format("numpy")
+    rows = np.asarray(table["episode_index"]).reshape(-1) == 2
+    logged = np.array(chunks["/force_torque/force"]["Scalars:scalars"])
+    np.testing.assert_allclose(logged[:, 2], np.asarray(table["observation.force_torque"])[rows, 2], rtol=1e-6)
+    assert len(chunks["/exploration/force"]["Scalars:scalars"]) == 400  # the exploratory action, 100 Hz
+    assert cli(["viz", "--root", str(tmp_path / "missing"), "--save", str(out)]) == 2
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_lerobot_dataset_viz_reads_our_datasets(tmp_path):
+    """LeRobot's own viewer (rerun) runs on a shipped dataset unchanged; it draws state and action."""
+    import subprocess
+    import sys
+
+    tool = Path(sys.executable).parent / "lerobot-dataset-viz"
+    out = subprocess.run(
+        [str(tool), "--repo-id", "local/demos", "--root", str(SHIPPED / "demos_normal_10hz"), "--episode-index", "1",
+         "--save", "1", "--output-dir", str(tmp_path), "--num-workers", "0"],
+        capture_output=True, text=True, timeout=300, env={**os.environ, "HF_HUB_OFFLINE": "1"},
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr[-3000:]
+    chunks = _rrd_chunks(tmp_path / "local_demos_episode_1.rrd")
+    assert len(chunks["/state"]["Scalars:scalars"]) == 100 and len(chunks["/action"]["Scalars:scalars"]) == 100

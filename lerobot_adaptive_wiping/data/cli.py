@@ -8,6 +8,7 @@ Subcommands:
   validate     check a dataset against our schema (features, dtypes, shapes, fps, NaN, empty episodes)
   checksum     print the statistics checksum of a dataset (regeneration check)
   plot         draw FT, contact force and height traces of one episode (PNG)
+  viz          one episode in rerun with every FT channel named (an .rrd file, or a spawned viewer)
   push         push a dataset with its card, licence and tags to the Hub (LeRobot's push_to_hub)
 """
 
@@ -283,16 +284,21 @@ def cmd_merge(args) -> dict:
     }
 
 
-def cmd_validate(args) -> dict:
+def _open_dataset(args):
+    """The LeRobotDataset at ``args.root``, after checking it is one and its files are whole."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     root = Path(args.root)
     if not (root / "meta" / "info.json").is_file():
         raise DatasetSchemaError(f"dataset {root}: not a LeRobotDataset (no meta/info.json)")
     check_files(root)
-    ds = LeRobotDataset(args.repo_id, root=root)
+    return LeRobotDataset(args.repo_id, root=root, video_backend="pyav")  # no videos: skip torchcodec probing
+
+
+def cmd_validate(args) -> dict:
+    ds = _open_dataset(args)
     validate_dataset(ds, args.kind, expected_fps=args.fps)
-    return {"dataset": str(root), "kind": args.kind, "episodes": ds.meta.total_episodes, "valid": True}
+    return {"dataset": args.root, "kind": args.kind, "episodes": ds.meta.total_episodes, "valid": True}
 
 
 def cmd_checksum(args) -> dict:
@@ -303,16 +309,22 @@ def cmd_checksum(args) -> dict:
 
 
 def cmd_plot(args) -> dict:
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     from .plot import plot_episode
 
-    root = Path(args.root)
-    if not (root / "meta" / "info.json").is_file():
-        raise DatasetSchemaError(f"dataset {root}: not a LeRobotDataset (no meta/info.json)")
-    check_files(root)
-    out = plot_episode(LeRobotDataset(args.repo_id, root=root), args.episode, args.output)
-    return {"dataset": str(root), "episode": args.episode, "figure": str(out)}
+    out = plot_episode(_open_dataset(args), args.episode, args.output)
+    return {"dataset": args.root, "episode": args.episode, "figure": str(out)}
+
+
+def cmd_viz(args) -> dict:
+    from .viz import visualize_episode
+
+    ds = _open_dataset(args)
+    try:
+        import rerun  # noqa: F401
+    except ImportError as exc:
+        raise ValueError(f"viz needs rerun-sdk: pip install 'lerobot_policy_adaptive_wiping[viz]' ({exc})") from exc
+    out = visualize_episode(ds, args.episode, args.save)
+    return {"dataset": args.root, "episode": args.episode, "rrd": str(out) if out else None}
 
 
 PAPER_URL = "https://sites.google.com/view/adaptive-wiping"  # the project page the paper gives
@@ -327,15 +339,9 @@ CITATION = (
 
 def cmd_push(args) -> dict:
     """Push a dataset with LeRobot's own ``push_to_hub``; our card (README.md) becomes the card's description."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
-    root = Path(args.root)
-    if not (root / "meta" / "info.json").is_file():
-        raise DatasetSchemaError(f"dataset {root}: not a LeRobotDataset (no meta/info.json)")
-    check_files(root)
-    card = root / "README.md"
+    ds = _open_dataset(args)
+    card = Path(args.root) / "README.md"
     body = card.read_text().split("---", 2)[-1].strip() if card.is_file() else ""
-    ds = LeRobotDataset(args.repo_id, root=root)
     ds.push_to_hub(
         tags=DATASET_TAGS,
         license="apache-2.0",
@@ -345,7 +351,7 @@ def cmd_push(args) -> dict:
         paper=PAPER_URL,
         citation_bibtex=CITATION,
     )
-    return {"dataset": str(root), "repo_id": args.repo_id, "pushed": True}
+    return {"dataset": args.root, "repo_id": args.repo_id, "pushed": True}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -430,6 +436,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", required=True, help="PNG file to write")
     p.add_argument("--repo-id", default="local/dataset")
     p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("viz", help="one episode in rerun, every FT channel named (.rrd file or a viewer)")
+    p.add_argument("--root", required=True)
+    p.add_argument("--episode", type=_non_negative_int, default=0)
+    p.add_argument("--save", default=None, help=".rrd file to write (default: spawn the rerun viewer)")
+    p.add_argument("--repo-id", default="local/dataset")
+    p.set_defaults(func=cmd_viz)
 
     p = sub.add_parser("push", help="push a dataset and its card to the Hugging Face Hub")
     p.add_argument("--root", required=True)

@@ -9,6 +9,19 @@ import numpy as np
 from .features import ACTION, OBS_FT, OBS_STATE
 
 
+def episode_columns(dataset, episode: int) -> dict[str, np.ndarray]:
+    """Every column of episode ``episode`` of a loaded ``LeRobotDataset``, as arrays (rows in frame order)."""
+    table = dataset.hf_dataset.with_format("numpy")
+    episodes = np.asarray(table["episode_index"]).reshape(-1)
+    if episode not in set(episodes.tolist()):
+        raise ValueError(
+            f"dataset {dataset.meta.repo_id}: no episode {episode} (it has {dataset.meta.total_episodes} episodes)"
+        )
+    rows = np.flatnonzero(episodes == episode)
+    part = table.select(rows)
+    return {name: np.asarray(part[name]) for name in part.column_names}
+
+
 def plot_episode(dataset, episode: int, output: str | Path) -> Path:
     """Draw episode ``episode`` of a loaded ``LeRobotDataset`` to ``output`` (PNG); returns the path."""
     import matplotlib
@@ -16,16 +29,8 @@ def plot_episode(dataset, episode: int, output: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    table = dataset.hf_dataset.with_format("numpy")
-    episodes = np.asarray(table["episode_index"])
-    if episode not in set(episodes.tolist()):
-        raise ValueError(
-            f"dataset {dataset.meta.repo_id}: no episode {episode} (it has {dataset.meta.total_episodes} episodes)"
-        )
-    rows = np.flatnonzero(episodes == episode)
-    t = np.asarray(table["timestamp"])[rows]
-    ft = np.asarray(table[OBS_FT])[rows]
-    state = np.asarray(table[OBS_STATE])[rows]
+    cols = episode_columns(dataset, episode)
+    t, ft, state = cols["timestamp"].reshape(-1), cols[OBS_FT], cols[OBS_STATE]
     has_contact = "contact_force" in dataset.meta.features
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for i, name in enumerate(("Fx", "Fy", "Fz")):
@@ -36,16 +41,14 @@ def plot_episode(dataset, episode: int, output: str | Path) -> Path:
         axes[1].plot(t, ft[:, 3 + i], label=name)
     if has_contact:
         ax = axes[1].twinx()
-        ax.plot(
-            t, np.asarray(table["contact_force"]).reshape(len(episodes), -1)[rows, 0], "k--", label="true contact force"
-        )
+        ax.plot(t, cols["contact_force"].reshape(len(t), -1)[:, 0], "k--", label="true contact force")
         ax.set_ylabel("contact normal force [N]")
         ax.legend(fontsize=8, loc="upper right")
     axes[1].set_ylabel("torque [N m]")
     axes[1].legend(fontsize=8, loc="upper left")
     axes[2].plot(t, 1000 * state[:, 2], label="TCP z")
     if ACTION in dataset.meta.features and dataset.meta.features[ACTION]["names"][-1] == "dz":
-        axes[2].step(t, 1000 * np.asarray(table[ACTION])[rows, 2], where="post", label="action dz")
+        axes[2].step(t, 1000 * cols[ACTION][:, 2], where="post", label="action dz")
     axes[2].set_ylabel("height [mm]")
     axes[2].set_xlabel("time [s]")
     axes[2].legend(fontsize=8)
