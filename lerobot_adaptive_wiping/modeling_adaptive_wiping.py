@@ -125,6 +125,31 @@ LeRobot plugin (`pip install lerobot_policy_adaptive_wiping`; LeRobot discovers 
 * Control rate {hz} Hz; FT window {window}; TCN {layers} layers x {channels} channels.
 * Evaluate with `lerobot-eval --policy.path=<this repo> --env.type=adaptive_wiping`.
 """
+REPORTED_RESULTS = Path(__file__).with_name("reported_results.json")  # written from results/ by scripts/report.sh
+
+
+def reported_results_markdown() -> str:
+    """The project's measured figures (its report's main table) as a model-card section; empty when absent."""
+    if not REPORTED_RESULTS.is_file():
+        return ""
+    h = json.loads(REPORTED_RESULTS.read_text())
+    lines = [
+        "",
+        f"### Measured in simulation (the project's report, commit `{h['commit']}`, {h['scenarios']} scenarios of "
+        f"`{h['scenario_file']}`)",
+        "",
+        "These are the recipes' figures, not this checkpoint's; `adaptive-wiping-bench run` measures yours.",
+        "",
+        "| recipe | seeds | contact | mean / median force ratio | (seed, scenario) cells within +-20 % | "
+        "safety stops |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in h["rows"]:
+        lines.append(
+            f"| {r['method']} | {r['seeds']} | {r['contact_mean']:.0%} | {r['ratio_mean']:.0%} / "
+            f"{r['ratio_median']:.0%} | {r['within_band']:.0%} | {r['safety_stops']} / {r['episodes']} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 class AdaptiveWipingPolicy(PreTrainedPolicy):
@@ -144,6 +169,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
             layers=c.tcn_layers,
             channels=c.tcn_channels,
         )
+        card.text += reported_results_markdown()
         return card
 
     @classmethod

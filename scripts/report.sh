@@ -14,3 +14,8 @@ cat "$MAIN/timings.txt" outputs/ablations/timings.txt outputs/faults/timings.txt
 ARGS+=(--timings "$MAIN/all_timings.txt")
 [ -f results/NOTES.md ] && [ "$REPORT" = results ] && ARGS+=(--notes results/NOTES.md)
 .venv/bin/adaptive-wiping-bench report "${ARGS[@]}"
+# the figures model cards quote travel with the package (tests/test_policy.py checks they match summary.json)
+[ "$REPORT" = results ] && cp results/headline.json lerobot_adaptive_wiping/reported_results.json
+# one traced episode of every method: the README's force-tracking figure
+.venv/bin/adaptive-wiping-bench plot --run "$MAIN/bench_paper40" --scenario s2f1/low \
+  --output "$REPORT/figures/episode_s2f1_low.png" || echo "no traced s2f1/low episode in $MAIN/bench_paper40"

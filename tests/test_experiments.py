@@ -179,6 +179,18 @@ def test_report_renders_tables_and_figures(tiny_bench):
     assert {r["method"] for r in summary["main"]["summary_all"]} == {"Ours (untrained)", "AC (stable)"}
 
 
+def test_plot_draws_every_method_of_a_traced_scenario(tiny_bench, tmp_path, capsys):
+    from lerobot_adaptive_wiping.experiments.cli import main
+
+    run, _ = tiny_bench
+    out = tmp_path / "ep.png"
+    assert main(["plot", "--run", str(run), "--scenario", "s3f1/high", "--output", str(out)]) == 0
+    assert out.stat().st_size > 20_000
+    assert main(["plot", "--run", str(run), "--scenario", "s3f1/low", "--output", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "no traced episode of scenario 's3f1/low'" in err and "'s3f1/high'" in err and "AC (stable)" in err
+
+
 def test_bench_cli_rejects_bad_input(tmp_path, capsys):
     from lerobot_adaptive_wiping.experiments.cli import main
 

@@ -296,3 +296,10 @@ def test_model_card_names_the_paper_the_dataset_and_the_encoder(encoder_dir, mon
     text = str(card)
     assert "Adaptive Wiping" in text and "me/adaptive_wiping_demos" in text
     assert str(encoder_dir[0]) in text and "lerobot-eval --policy.path" in text
+    # the report's measured figures, the same as results/summary.json says
+    from lerobot_adaptive_wiping.experiments.report import headline
+
+    h = headline(json.loads((REPO / "results" / "summary.json").read_text())["main"])
+    assert json.loads((REPO / "lerobot_adaptive_wiping" / "reported_results.json").read_text()) == h
+    for row in h["rows"]:
+        assert f"| {row['method']} | {row['seeds']} | {row['contact_mean']:.0%} |" in text

@@ -3,6 +3,7 @@
   run     evaluate methods (each LABEL=checkpoint[,checkpoint...], one checkpoint per training seed, globs
           allowed) over a scenario file (default: the paper's 40 scenarios) -> OUTPUT/episodes.jsonl, run.json
   report  REPORT.md, summary.json and figures from one or more runs
+  plot    force, FT reading and TCP height of one scenario's traced episode, every method of a run (PNG)
 
 Example:
   adaptive-wiping-bench run --method "Ours=outputs/ours/seed*/checkpoints/last/pretrained_model" \\
@@ -61,6 +62,14 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_plot(args) -> int:
+    from .report import figure_episode
+    from .runner import load_traces
+
+    print(figure_episode(load_traces(args.run), args.scenario, args.output, args.method))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="adaptive-wiping-bench",
@@ -87,6 +96,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timings", type=Path, help="a text file of stage times, quoted in the report")
     p.add_argument("--output", required=True, type=Path)
     p.set_defaults(func=cmd_report)
+    p = sub.add_parser("plot", help="one scenario's traced episode: force, FT reading, TCP height (PNG)")
+    p.add_argument("--run", required=True, type=Path, help="a run folder of `run`")
+    p.add_argument("--scenario", required=True, help="a scenario name, e.g. 's2f1/low'")
+    p.add_argument("--method", action="append", help="only these method labels (default: all)")
+    p.add_argument("--output", required=True, type=Path, help="PNG file to write")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 

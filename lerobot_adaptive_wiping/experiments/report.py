@@ -249,6 +249,39 @@ def figure_profiles(traces: list[dict], sponge: str, surfaces: list, methods: li
     return True
 
 
+def figure_episode(traces: list[dict], scenario: str, path: Path, methods: list | None = None) -> Path:
+    """One scenario's traced episode of every (or each chosen) method: contact force, FT reading and reference
+    above, TCP height below (the paper's Fig. 5/6 style). Raises ValueError naming what was traced."""
+    chosen = [t for t in traces if t["scenario"] == scenario and (not methods or t["method"] in methods)]
+    if not chosen:
+        have = sorted({t["scenario"] for t in traces})
+        labels = sorted({t["method"] for t in traces})
+        raise ValueError(
+            f"no traced episode of scenario {scenario!r}"
+            + (f" for methods {methods}" if methods else "")
+            + f"; traced scenarios: {have[:12]}{' ...' if len(have) > 12 else ''}; methods: {labels}"
+        )
+    plt = _plt()
+    fig, (ax_f, ax_z) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for t in chosen:
+        tr = t["trace"]
+        line = ax_f.plot(tr["t"], tr["force"], lw=1.2, label=f"{t['method']} (seed {t['seed']})")[0]
+        ax_f.plot(tr["t"], tr["reading"], lw=0.8, ls="--", c=line.get_color())
+        ax_z.plot(tr["t"], 1000 * np.asarray(tr["z"]), lw=1.2, c=line.get_color())
+    ax_f.axhline(chosen[0]["reference"], ls=":", c="k", label="reference")
+    ax_f.set_ylabel("normal force [N]\n(solid: contact, dashed: FT)")
+    ax_f.legend(fontsize=7)
+    ax_z.set_ylabel("TCP height [mm] (task frame)")
+    ax_z.set_xlabel("time [s]")
+    fig.suptitle(f"{scenario}", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def figure_wall(traces: list[dict], method: str, path: Path) -> bool:
     plt = _plt()
     chosen = [t for t in traces if t["surface"] == "wall" and t["method"] == method]
@@ -287,6 +320,24 @@ def figure_ablation(records: pd.DataFrame, path: Path) -> None:
 
 
 # ---- the report ------------------------------------------------------------------------------------------------
+HEADLINE_KEYS = ("method", "seeds", "episodes", "contact_mean", "ratio_mean", "ratio_median", "within_band",
+                 "safety_stops")  # fmt: skip
+
+
+def headline(main: dict) -> dict:
+    """The few figures a model card quotes, from summary.json's ``main`` section."""
+    run = main["run"]
+    return {
+        "commit": run.get("commit"),
+        "scenario_file": run.get("scenario_file"),
+        "scenarios": run.get("scenarios"),
+        "rows": [
+            {k: (round(r[k], 4) if isinstance(r[k], float) else r[k]) for k in HEADLINE_KEYS}
+            for r in main["summary_all"]
+        ],
+    }
+
+
 def build_report(
     main_run: str | Path,
     output: str | Path,
@@ -297,7 +348,8 @@ def build_report(
     timings: str | Path | None = None,
     fault_run: str | Path | None = None,
 ) -> Path:
-    """Write REPORT.md, summary.json and figures/ under ``output``; returns the REPORT.md path."""
+    """Write REPORT.md, summary.json, headline.json (what model cards quote) and figures/ under ``output``;
+    returns the REPORT.md path."""
     output = Path(output)
     figs = output / "figures"
     figs.mkdir(parents=True, exist_ok=True)
@@ -436,6 +488,8 @@ def build_report(
     if notes and Path(notes).is_file():
         md += [Path(notes).read_text().strip(), ""]
     (output / "summary.json").write_text(json.dumps(out_json, indent=2, default=_json_default) + "\n")
+    summary_main = json.loads((output / "summary.json").read_text())["main"]  # as a reader sees it
+    (output / "headline.json").write_text(json.dumps(headline(summary_main), indent=2) + "\n")
     report = output / "REPORT.md"
     report.write_text("\n".join(md) + "\n")
     return report
