@@ -19,7 +19,11 @@ def main(out: str = "results/figures/scene.png") -> None:
     import matplotlib.pyplot as plt
 
     env = gym.make(
-        "gym_adaptive_wiping/Wipe-v0", sponge="s2f1", render_mode="rgb_array", render_width=640, render_height=480,
+        "gym_adaptive_wiping/Wipe-v0",
+        sponge="s2f1",
+        render_mode="rgb_array",
+        render_width=640,
+        render_height=480,
         render_force_overlay=False,  # the bare scene; lerobot-eval videos carry the force strip
     )
     obs, info = env.reset(seed=0)

@@ -1,4 +1,4 @@
-"""Save one frame of a video (e.g. a lerobot-eval episode) as PNG: ``python scripts/video_frame.py VIDEO SECONDS OUT``."""
+"""One frame of a video (e.g. a lerobot-eval episode) as PNG: ``python scripts/video_frame.py VIDEO SECONDS OUT``."""
 
 import sys
 

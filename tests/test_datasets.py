@@ -267,6 +267,14 @@ def test_validate_rejects_a_non_dataset_and_the_wrong_kind(tmp_path, capsys):
     assert "unexpected feature 'contact_force' (not in the exploration schema" in capsys.readouterr().err
 
 
+def test_robot_kind_checks_only_what_training_reads(capsys):
+    """Data recorded on a robot carries other features (cameras, joints) and no simulator truth: allowed."""
+    assert cli(["validate", "--root", str(SHIPPED / "demos_normal_10hz"), "--kind", "robot"]) == 0
+    capsys.readouterr()
+    assert cli(["validate", "--root", str(SHIPPED / "exploration_normal"), "--kind", "robot"]) == 2
+    assert "missing feature 'observation.ft_history' (expected" in capsys.readouterr().err
+
+
 @pytest.mark.slow
 def test_full_exploration_set_regenerates_with_the_recorded_checksum(tmp_path):
     """The 1000-episode pre-training set is not shipped: it must regenerate identically from its seed."""

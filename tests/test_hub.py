@@ -1,45 +1,20 @@
 """Hub round trips, offline: LeRobot's own push code runs up to the HTTP boundary (``hub_mock/sitecustomize.py``
 copies into a local folder), and the pushed folder, laid out as the local Hub cache, loads by repo id."""
 
-import json
 import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from hub_helpers import as_hub_cache, hub_calls, hub_env
 from policy_helpers import REPO
 
-HUB_MOCK = Path(__file__).parent / "hub_mock"
 BIN = REPO / ".venv" / "bin"
-
-
-def _env(hub: Path, **extra) -> dict:
-    return {
-        **os.environ,
-        "FAKE_HUB_DIR": str(hub),
-        "PYTHONPATH": os.pathsep.join([str(HUB_MOCK), os.environ.get("PYTHONPATH", "")]),
-        "HF_HUB_OFFLINE": "1",
-        **extra,
-    }
 
 
 def _tool(name: str) -> str:
     return str(BIN / name) if (BIN / name).exists() else name
-
-
-def _calls(hub: Path) -> list[dict]:
-    return [json.loads(line) for line in (hub / "calls.jsonl").read_text().splitlines()]
-
-
-def _as_hub_cache(pushed: Path, hf_home: Path, repo_id: str, repo_type: str = "model") -> None:
-    """Lay a pushed folder out as huggingface_hub's cache: <type>s--<owner>--<name>/snapshots/<sha> + refs/main."""
-    sha = "0" * 40
-    base = hf_home / "hub" / f"{repo_type}s--{repo_id.replace('/', '--')}"
-    shutil.copytree(pushed, base / "snapshots" / sha, ignore=shutil.ignore_patterns("checkpoints"))
-    (base / "refs").mkdir(parents=True)
-    (base / "refs" / "main").write_text(sha)
 
 
 def test_dataset_push_writes_data_meta_card_and_the_version_tag(tmp_path):
@@ -48,7 +23,7 @@ def test_dataset_push_writes_data_meta_card_and_the_version_tag(tmp_path):
     shutil.copytree(REPO / "datasets" / "demos_normal_10hz", root)
     out = subprocess.run(
         [_tool("adaptive-wiping-data"), "push", "--root", str(root), "--repo-id", "me/aw_demos", "--private"],
-        env=_env(hub), capture_output=True, text=True, timeout=300,
+        env=hub_env(hub), capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     pushed = hub / "datasets" / "me" / "aw_demos"
@@ -56,7 +31,7 @@ def test_dataset_push_writes_data_meta_card_and_the_version_tag(tmp_path):
     card = (pushed / "README.md").read_text()
     assert "license: apache-2.0" in card and "force-torque" in card and "Simulated wiping demonstrations" in card
     assert "adaptive-wiping" in card and "Adaptive Wiping" in card  # tags, the paper in the citation
-    calls = _calls(hub)
+    calls = hub_calls(hub)
     assert any(c["call"] == "create_tag" and c["tag"] == "v3.0" for c in calls)  # what LeRobot looks up on pull
     assert any(c["call"] == "create_repo" and c["private"] == "True" for c in calls)
     # pull: LeRobot resolves a repo id under HF_LEROBOT_HOME offline
@@ -82,7 +57,7 @@ def test_lerobot_train_pushes_a_complete_policy_that_loads_back_by_repo_id(encod
             "--policy.push_to_hub=true", "--policy.repo_id=me/aw_policy", "--save_checkpoint_to_hub=true",
             f"--output_dir={tmp_path / 'train'}",
         ],
-        cwd=REPO, env=_env(hub), capture_output=True, text=True, timeout=600,
+        cwd=REPO, env=hub_env(hub), capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     pushed = hub / "models" / "me" / "aw_policy"
@@ -94,7 +69,7 @@ def test_lerobot_train_pushes_a_complete_policy_that_loads_back_by_repo_id(encod
     assert "Adaptive Wiping" in card and "adaptive_wiping/demos_normal_2.5hz" in card
     # read path: the pushed folder as the local Hub cache, loaded by repo id with HF_HUB_OFFLINE=1
     hf_home = tmp_path / "hf_home"
-    _as_hub_cache(pushed, hf_home, "me/aw_policy")
+    as_hub_cache(pushed, hf_home, "me/aw_policy")
     code = f"""
 import torch
 from lerobot.policies.factory import make_pre_post_processors

@@ -425,7 +425,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="check a dataset against our schema")
     p.add_argument("--root", required=True)
-    p.add_argument("--kind", required=True, choices=["exploration", "demonstration"])
+    p.add_argument(
+        "--kind",
+        required=True,
+        choices=["exploration", "demonstration", "robot"],
+        help="exploration / demonstration: our generated datasets; robot: the features policy training reads "
+        "(other features allowed), for data recorded on a real robot",
+    )
     p.add_argument("--fps", type=_positive_int, default=None)
     p.add_argument("--repo-id", default="local/dataset")
     p.set_defaults(func=cmd_validate)

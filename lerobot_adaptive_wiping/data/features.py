@@ -51,7 +51,16 @@ DEMONSTRATION_FEATURES = {
     "reference_force": {"dtype": "float32", "shape": (1,), "names": ["target_force"]},
 }
 
-KINDS = {"exploration": EXPLORATION_FEATURES, "demonstration": DEMONSTRATION_FEATURES}
+# What policy training reads: a dataset recorded on a real robot (lerobot-record) needs these, in the same
+# conventions; its other features (cameras, joint states, ...) are allowed and ignored.
+ROBOT_DEMONSTRATION_FEATURES = {k: DEMONSTRATION_FEATURES[k] for k in (OBS_FT, OBS_FT_HISTORY, OBS_EXPLORATION, ACTION)}
+
+KINDS = {
+    "exploration": EXPLORATION_FEATURES,
+    "demonstration": DEMONSTRATION_FEATURES,
+    "robot": ROBOT_DEMONSTRATION_FEATURES,
+}
+OPEN_KINDS = {"robot"}  # schemas that allow features of their own
 
 
 class DatasetSchemaError(ValueError):
@@ -66,7 +75,7 @@ def validate_features(name: str, features: dict, kind: str, fps: int | None = No
     if kind not in KINDS:
         raise ValueError(f"unknown dataset kind {kind!r}; expected one of {sorted(KINDS)}")
     extra = sorted(set(features) - set(KINDS[kind]) - set(LEROBOT_FEATURES))
-    if extra:
+    if extra and kind not in OPEN_KINDS:
         raise DatasetSchemaError(
             f"dataset {name}: unexpected feature {extra[0]!r} (not in the {kind} schema; all unexpected: {extra})"
         )
