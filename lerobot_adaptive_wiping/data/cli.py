@@ -436,19 +436,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repo-id", default="local/dataset")
     p.set_defaults(func=cmd_validate)
 
-    p = sub.add_parser("plot", help="FT, contact force and height traces of one episode (PNG)")
-    p.add_argument("--root", required=True)
-    p.add_argument("--episode", type=_non_negative_int, default=0)
-    p.add_argument("--output", required=True, help="PNG file to write")
-    p.add_argument("--repo-id", default="local/dataset")
-    p.set_defaults(func=cmd_plot)
+    def one_episode(name, helptext, func):
+        p = sub.add_parser(name, help=helptext)
+        p.add_argument("--root", required=True, help="dataset folder")
+        p.add_argument("--episode", type=_non_negative_int, default=0)
+        p.add_argument("--repo-id", default="local/dataset")
+        p.set_defaults(func=func)
+        return p
 
-    p = sub.add_parser("viz", help="one episode in rerun, every FT channel named (.rrd file or a viewer)")
-    p.add_argument("--root", required=True)
-    p.add_argument("--episode", type=_non_negative_int, default=0)
+    p = one_episode("plot", "FT, contact force and height traces of one episode (PNG)", cmd_plot)
+    p.add_argument("--output", required=True, help="PNG file to write")
+    p = one_episode("viz", "one episode in rerun, every FT channel named (.rrd file or a viewer)", cmd_viz)
     p.add_argument("--save", default=None, help=".rrd file to write (default: spawn the rerun viewer)")
-    p.add_argument("--repo-id", default="local/dataset")
-    p.set_defaults(func=cmd_viz)
 
     p = sub.add_parser("push", help="push a dataset and its card to the Hugging Face Hub")
     p.add_argument("--root", required=True)
