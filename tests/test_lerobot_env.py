@@ -91,6 +91,7 @@ def test_custom_sponge_and_surface_from_cli_style_json():
     obs, info = env.reset(seed=[0])
     assert obs["exploration"].shape == (1, 400, 6)
     assert env.call("task_description")[0] == "wipe the custom surface with the custom sponge"
+    assert env.call("task")[0] == "wipe-custom"
     obs, r, term, trunc, info = env.step(np.zeros((1, 3), np.float32))
     assert env.call("render")[0].shape == (48, 64, 3)
     env.close()

@@ -127,6 +127,7 @@ class WipingEnv(gym.Env):
         self._renderer = None
         self.sponge: SpongeParams | None = None
         self.surface: SurfaceSpec | None = None
+        self.task = "wipe"  # lerobot-eval looks for task and task_description on every sub-env
         self.task_description = ""
         self._episode_active = False
 
@@ -185,6 +186,7 @@ class WipingEnv(gym.Env):
         self._log = {"normal": [], "time": [], "bottom": [], "sensor": [], "sensor_time": []}
         self._last_wrench_world = np.zeros(6)
         self._ft_history = deque([np.zeros(6)] * (p.ft_latency_steps + 1), maxlen=p.ft_latency_steps + 1)
+        self.task = f"wipe-{self.surface.name}"
         self.task_description = f"wipe the {self.surface.name} surface with the {self.sponge.name} sponge"
         return self._observation(), {"reference_force": self.reference, "sponge": self.sponge.to_dict()}
 
