@@ -291,7 +291,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self._waypoints = None  # (B, num_waypoints, 2) metres
         self._step = 0
         self._last_good_ft = None
-        self._z_cmd = None  # open loop: the commanded TCP height, m
+        self._z_cmd = None  # the commanded TCP height, m (open loop: its target; all: the guard's pending motion)
         self._last_xy = None
         self._limit = None  # force guard: per-episode force limit (N) and press slope (N/m), (B,)
         self._slope = None
@@ -428,6 +428,8 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         if ft.dim() != 2 or ft.shape[-1] != 6:
             raise ValueError(f"{OBS_FT} must have shape (B, 6), got {tuple(ft.shape)}")
         ft = self._sanitise(ft.float())
+        state = batch.get(OBS_STATE)
+        height = state[:, 2].float() if state is not None else None  # observed TCP height, m (task frame)
         if self._queue is None:
             exploration = batch[OBS_EXPLORATION].float()
             if exploration.shape[1:] != (c.exploration_length, c.exploration_channels):
@@ -446,10 +448,11 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
             if c.height_control == "open_loop":
                 self._z_waypoints = self.height_norm.inverse(norm[..., 2:3])[..., 0]  # (B, K) metres
                 self._z_cmd = self._observed_height(batch)
-            elif c.height_control.startswith("admittance"):
+            elif height is not None:
+                self._z_cmd = height.clone()
+            if c.height_control.startswith("admittance"):
                 self._start_admittance(exploration)
             self._start_guard(exploration)
-            state = batch.get(OBS_STATE)
             self._start_xy = (
                 state[:, :2].float().clone().clamp(-c.workspace_xy, c.workspace_xy)
                 if state is not None
@@ -459,7 +462,7 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         else:
             self._queue = torch.cat([self._queue[:, 1:], ft[:, None]], dim=1)
         pressing = -ft[:, 2]
-        dz = self._guard(pressing, self._height_step(pressing).clamp(-c.max_dz, c.max_dz))
+        dz = self._guard(pressing, self._height_step(pressing).clamp(-c.max_dz, c.max_dz), height)
         if self._z_cmd is not None:
             self._z_cmd = self._z_cmd + dz
         if self._admittance is not None:
@@ -500,11 +503,16 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self._slope = torch.tensor([p[1] for p in profiles], dtype=exploration.dtype, device=exploration.device)
         self.guard_stats["force_limit"] = float(self._limit.min())
 
-    def _guard(self, pressing: torch.Tensor, dz: torch.Tensor) -> torch.Tensor:
+    def _guard(self, pressing: torch.Tensor, dz: torch.Tensor, height: torch.Tensor | None = None) -> torch.Tensor:
         """Retract above the limit (and hold the planar target, see select_action); below it, cap a downward
-        step by the force it would add at the sponge's stiffest press slope."""
+        step by the force it would add at the sponge's stiffest press slope. With the observed TCP height, the
+        commanded motion not yet executed (the robot low-pass filters its references) counts against that budget:
+        against a stiff contact every millimetre of it becomes force after the reading."""
         c = self.config
         budget = ((self._limit - pressing).clamp(min=0.0) / self._slope).to(dz.dtype)  # metres of further press
+        if height is not None and self._z_cmd is not None:
+            pending = (height - self._z_cmd).clamp(min=0.0).to(dz.dtype)
+            budget = budget - torch.where(torch.isfinite(pending), pending, torch.zeros_like(pending))  # < 0: lift
         capped = dz < -budget
         over = pressing > self._limit
         self.guard_stats["capped_steps"] += int((capped & ~over).sum())

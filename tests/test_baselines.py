@@ -94,8 +94,8 @@ def test_open_loop_baseline_learns_the_height_and_replays_it_without_ft_feedback
     for pressing in (0.0, 5.0):  # below the force limit: the guard stays out of it
         policy.reset()
         z = [0.04]
-        for _ in range(25):
-            z.append(z[-1] + float(policy.select_action(_obs(pressing, exploration, z=0.04))[0, 2]))
+        for _ in range(25):  # the robot executes every command (nothing pending for the guard)
+            z.append(z[-1] + float(policy.select_action(_obs(pressing, exploration, z=z[-1]))[0, 2]))
         runs.append(np.array(z))
     np.testing.assert_allclose(runs[0], runs[1], atol=1e-7)
     # ... and reaches down to the demonstrated contact height (the demo table is 4 cm below the start)

@@ -20,11 +20,11 @@ def exploration(end_force: float, contact_mm: float = 2.0) -> np.ndarray:
     return x
 
 
-def obs(pressing, expl, xy=(0.01, -0.02)):
+def obs(pressing, expl, xy=(0.01, -0.02), z=0.04):
     return {
         "observation.force_torque": torch.tensor([[0.0, 0.0, -pressing, 0.0, 0.0, 0.0]]),
         "observation.exploration": torch.as_tensor(expl)[None],
-        "observation.state": torch.tensor([[xy[0], xy[1], 0.04]]),
+        "observation.state": torch.tensor([[xy[0], xy[1], z]]),
     }
 
 
@@ -63,6 +63,25 @@ def test_downward_steps_are_capped_by_the_force_they_would_add(policy):
         policy.reset()
         dz_soft = float(policy.select_action(obs(0.5, exploration(40.0)))[0, 2])
         assert dz_soft == pytest.approx(-0.012)  # a soft slope leaves the approach step alone
+    finally:
+        policy.config.height_control = "ft_loop"
+
+
+def test_commanded_motion_not_yet_executed_counts_against_the_budget(policy):
+    """The robot low-pass filters its references: what was commanded but not yet done still becomes force."""
+    policy.config.height_control = "admittance_stable"  # a fixed 12 mm approach step, capped by the guard
+    try:
+        stiff = exploration(40.0, contact_mm=19.0)
+        policy.reset()
+        dz1 = float(policy.select_action(obs(0.5, stiff, z=0.04))[0, 2])
+        budget = (float(policy.force_limit) - 0.5) / press_profile(stiff)[1]
+        assert dz1 == pytest.approx(-budget, rel=1e-4)
+        dz2 = float(policy.select_action(obs(0.5, stiff, z=0.04))[0, 2])  # nothing executed yet: no more press
+        assert dz2 == pytest.approx(0.0, abs=1e-6)
+        dz3 = float(policy.select_action(obs(0.5, stiff, z=0.04 + dz1))[0, 2])  # executed: the budget is back
+        assert dz3 == pytest.approx(-budget, rel=1e-3)
+        dz4 = float(policy.select_action(obs(0.5, stiff, z=0.04))[0, 2])  # stuck: 2 budgets pending, lift one
+        assert dz4 == pytest.approx(budget, rel=1e-3)
     finally:
         policy.config.height_control = "ft_loop"
 
