@@ -45,9 +45,13 @@ class ToolCheckError(RuntimeError):
 def press_profile(exploration: np.ndarray) -> tuple[float, float]:
     """(force at the end of the exploratory press [N], its stiffest slope [N/m]) of one (400, 6) exploration.
 
-    The press runs 1 cm/s for 2 s at 100 Hz (samples 0-199); the slope is taken over 2 mm spans."""
+    The press runs 1 cm/s for 2 s at 100 Hz (samples 0-199); the slope is taken over 2 mm spans, after a 5-sample
+    median filter: one spiked sample would otherwise pass for a contact thousands of N/m stiffer, and the guard
+    would crawl through every approach."""
+    from scipy.ndimage import median_filter
+
     press = -np.asarray(exploration[:200, 2], dtype=np.float64)
-    press = np.where(np.isfinite(press), press, 0.0)
+    press = median_filter(np.where(np.isfinite(press), press, 0.0), size=5, mode="nearest")
     end = float(press[195:200].mean())
     span = 20  # samples: 2 mm at 1 cm/s
     slope = float(np.max(press[span:] - press[:-span]) / 0.002)

@@ -38,6 +38,11 @@ def test_press_profile_reads_the_end_force_and_the_stiffest_slope():
     assert end == pytest.approx(18.0 * (19.7 - 2.0) / 18.0, rel=0.02)  # mean of the last 5 samples
     assert slope == pytest.approx(18.0 / 0.018, rel=0.02)  # N/m
     assert press_profile(np.zeros((400, 6)))[1] == 200.0  # floored: no press, no infinite step
+    clean = exploration(18.0)
+    spiked = clean.copy()
+    spiked[[40, 90, 91, 150], 2] -= 50.0  # FT spikes of 50 N, one of them two samples long
+    (end, slope), (end_clean, slope_clean) = press_profile(spiked), press_profile(clean)
+    assert end == pytest.approx(end_clean) and slope == pytest.approx(slope_clean, rel=0.15)  # raw: ~26x
 
 
 def test_force_limit_comes_from_the_demonstrations_and_the_sponge(policy):
