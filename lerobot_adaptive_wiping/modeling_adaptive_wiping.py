@@ -522,7 +522,8 @@ class AdaptiveWipingPolicy(PreTrainedPolicy):
         self.guard_stats["capped_steps"] += int((capped & ~over).sum())
         self.guard_stats["retract_steps"] += int(over.sum())
         dz = torch.maximum(dz, -budget)
-        return torch.where(over, torch.full_like(dz, c.retract_dz), dz)
+        # the speed bound holds for every step, lifts and retreats included (the env rejects anything beyond it)
+        return torch.where(over, torch.full_like(dz, c.retract_dz), dz).clamp(-c.max_dz, c.max_dz)
 
     @property
     def force_limit(self) -> torch.Tensor | None:

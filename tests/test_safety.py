@@ -87,6 +87,9 @@ def test_commanded_motion_not_yet_executed_counts_against_the_budget(policy):
         assert dz3 == pytest.approx(-budget, rel=1e-3)
         dz4 = float(policy.select_action(obs(0.5, stiff, z=0.04))[0, 2])  # stuck: 2 budgets pending, lift one
         assert dz4 == pytest.approx(budget, rel=1e-3)
+        for _ in range(3):  # stuck far above its commands: the lift never exceeds the speed bound
+            dz = float(policy.select_action(obs(0.5, stiff, z=0.10))[0, 2])
+            assert 0 < dz <= policy.config.max_dz + 1e-9
     finally:
         policy.config.height_control = "ft_loop"
 
