@@ -287,8 +287,11 @@ def _commit() -> str:
             ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO, capture_output=True, text=True
-        ).stdout.strip()
+            # the report's own outputs (results/, the packaged headline) do not make the code "uncommitted"
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)results",
+             ":(exclude)lerobot_adaptive_wiping/reported_results.json"],
+            cwd=REPO, capture_output=True, text=True,
+        ).stdout.strip()  # fmt: skip
         return head + ("+uncommitted changes" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
