@@ -1,5 +1,7 @@
 """Helpers shared by the policy and baseline tests (the ``encoder_dir`` fixture lives in conftest.py)."""
 
+import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -78,3 +80,12 @@ def demo_batches(batch_size=64, root=DEMOS):
     return torch.utils.data.DataLoader(
         ds, batch_size=batch_size, shuffle=True, generator=torch.Generator().manual_seed(0)
     )
+
+
+def retyped_checkpoint(src: Path, dst: Path, policy_type: str) -> Path:
+    """A copy of checkpoint ``src`` at ``dst`` whose config.json claims another policy type."""
+    shutil.copytree(src, dst)
+    cfg = json.loads((dst / "config.json").read_text())
+    cfg["type"] = policy_type
+    (dst / "config.json").write_text(json.dumps(cfg))
+    return dst

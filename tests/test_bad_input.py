@@ -1,6 +1,5 @@
 """Bad input everywhere: corrupt datasets and checkpoints get clear errors; property tests of the numerics."""
 
-import json
 import shutil
 import subprocess
 
@@ -10,7 +9,7 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from policy_helpers import DEMOS, REPO, make_policy
+from policy_helpers import DEMOS, REPO, make_policy, retyped_checkpoint
 
 from lerobot_adaptive_wiping.baselines.admittance import AdmittanceGains, AdmittanceLaw, stability_limit
 from lerobot_adaptive_wiping.data.cli import main as data_cli
@@ -62,11 +61,7 @@ def test_truncated_weights_are_named(checkpoint, tmp_path):
 
 
 def test_a_checkpoint_of_another_policy_type_is_named(checkpoint, tmp_path):
-    bad = tmp_path / "act"
-    shutil.copytree(checkpoint, bad)
-    cfg = json.loads((bad / "config.json").read_text())
-    cfg["type"] = "act"
-    (bad / "config.json").write_text(json.dumps(cfg))
+    bad = retyped_checkpoint(checkpoint, tmp_path / "act", "act")
     with pytest.raises(CheckpointError, match="type is 'act', expected 'adaptive_wiping'"):
         AdaptiveWipingPolicy.from_pretrained(bad)
     (bad / "config.json").write_text("{not json")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from policy_helpers import DEMOS, REPO, demo_batches, features, make_policy  # noqa: F401
+from policy_helpers import DEMOS, REPO, demo_batches, features, make_policy, retyped_checkpoint  # noqa: F401
 
 from lerobot_adaptive_wiping import AdaptiveWipingConfig
 from lerobot_adaptive_wiping.modeling_adaptive_wiping import AdaptiveWipingPolicy, EncoderLoadError
@@ -186,11 +186,7 @@ def test_bad_encoder_checkpoints_are_rejected_clearly(encoder_dir, tmp_path):
     (truncated / "model.safetensors").write_bytes(data[: len(data) // 2])
     with pytest.raises(EncoderLoadError, match="unreadable"):
         make_policy(truncated)
-    other = tmp_path / "other_type"
-    shutil.copytree(good, other)
-    cfg = json.loads((other / "config.json").read_text())
-    cfg["type"] = "act"
-    (other / "config.json").write_text(json.dumps(cfg))
+    other = retyped_checkpoint(good, tmp_path / "other_type", "act")
     with pytest.raises(EncoderLoadError, match="config type is 'act'"):
         make_policy(other)
     mismatch = tmp_path / "mismatch"

@@ -230,8 +230,9 @@ class WipingEnv(gym.Env):
         t_end = self._step / p.control_hz
         if samples is not None:
             self._record(samples, t_end)
-        self._log["sensor"].append(-float(self._wrench_task(self._ft_history[0])[2]))  # pressing, as observed
-        self._log["sensor_time"].append(t_end)
+        if self.render_mode is not None:  # only the force strip of rendered frames reads it
+            self._log["sensor"].append(-float(self._wrench_task(self._ft_history[0])[2]))  # pressing, as observed
+            self._log["sensor_time"].append(t_end)
         normal = samples.normal_force if samples is not None else np.zeros(1)
         in_contact = normal > p.contact_threshold
         mean_force = float(normal.mean())

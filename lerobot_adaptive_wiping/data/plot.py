@@ -22,13 +22,29 @@ def episode_columns(dataset, episode: int) -> dict[str, np.ndarray]:
     return {name: np.asarray(part[name]) for name in part.column_names}
 
 
-def plot_episode(dataset, episode: int, output: str | Path) -> Path:
-    """Draw episode ``episode`` of a loaded ``LeRobotDataset`` to ``output`` (PNG); returns the path."""
+def pyplot():
+    """matplotlib.pyplot on the headless Agg backend (every figure of the project is a file)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def save_figure(fig, path: str | Path, dpi: int) -> Path:
+    """Lay out, write (creating the folder) and close ``fig``; returns the path."""
+    path = Path(path)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path
+
+
+def plot_episode(dataset, episode: int, output: str | Path) -> Path:
+    """Draw episode ``episode`` of a loaded ``LeRobotDataset`` to ``output`` (PNG); returns the path."""
+    plt = pyplot()
     cols = episode_columns(dataset, episode)
     t, ft, state = cols["timestamp"].reshape(-1), cols[OBS_FT], cols[OBS_STATE]
     has_contact = "contact_force" in dataset.meta.features
@@ -53,9 +69,4 @@ def plot_episode(dataset, episode: int, output: str | Path) -> Path:
     axes[2].set_xlabel("time [s]")
     axes[2].legend(fontsize=8)
     fig.suptitle(f"{Path(dataset.root).name} ({dataset.meta.repo_id}), episode {episode}", fontsize=10)
-    fig.tight_layout()
-    output = Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(output, dpi=110)
-    plt.close(fig)
-    return output
+    return save_figure(fig, output, dpi=110)

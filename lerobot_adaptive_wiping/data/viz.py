@@ -14,12 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .features import ACTION, OBS_EXPLORATION, OBS_FT, OBS_STATE
+from .features import ACTION, EXPLORATION_FPS, OBS_EXPLORATION, OBS_FT, OBS_STATE
 from .plot import episode_columns
 
 TIMELINE = "time"  # episode time, s
-EXPLORATION_TIMELINE = "exploration_time"  # time within the exploratory action, s (100 Hz samples)
-EXPLORATION_HZ = 100.0
+EXPLORATION_TIMELINE = "exploration_time"  # time within the exploratory action, s (EXPLORATION_FPS samples)
 
 
 def _names(dataset, key: str, dim: int) -> list[str]:
@@ -29,8 +28,8 @@ def _names(dataset, key: str, dim: int) -> list[str]:
     return [f"{key}_{i}" for i in range(dim)]
 
 
-def episode_series(dataset, episode: int) -> dict[str, tuple[str, list[str], np.ndarray]]:
-    """What one episode logs: entity path -> (timeline, series names, values (n, k)), times under ``""``."""
+def episode_series(dataset, episode: int) -> tuple[np.ndarray, dict[str, tuple[str, list[str], np.ndarray]]]:
+    """What one episode logs: its frame times (s) and entity path -> (timeline, series names, values (n, k))."""
     cols = episode_columns(dataset, episode)
     t = cols["timestamp"].reshape(-1).astype(float)
     series: dict[str, tuple[str, list[str], np.ndarray]] = {}
@@ -49,8 +48,7 @@ def episode_series(dataset, episode: int) -> dict[str, tuple[str, list[str], np.
         expl = cols[OBS_EXPLORATION][0]
         series["exploration/force"] = (EXPLORATION_TIMELINE, [f"{n} [N]" for n in ft_names[:3]], expl[:, :3])
         series["exploration/torque"] = (EXPLORATION_TIMELINE, [f"{n} [N m]" for n in ft_names[3:]], expl[:, 3:])
-    series[""] = (TIMELINE, [], t)
-    return series
+    return t, series
 
 
 def _blueprint(paths: list[str]):
@@ -64,11 +62,10 @@ def visualize_episode(dataset, episode: int, save: str | Path | None = None) -> 
     place), or to a spawned viewer when ``save`` is None. Returns the file written, if any."""
     import rerun as rr
 
-    series = episode_series(dataset, episode)
-    t = series.pop("")[2]
+    t, series = episode_series(dataset, episode)
     rec = rr.RecordingStream(f"adaptive_wiping/{dataset.meta.repo_id}/episode_{episode}")
     for path, (timeline, names, values) in series.items():
-        times = t if timeline == TIMELINE else np.arange(len(values)) / EXPLORATION_HZ
+        times = t if timeline == TIMELINE else np.arange(len(values)) / EXPLORATION_FPS
         rec.log(path, rr.SeriesLines(names=names), static=True)
         rec.send_columns(
             path,

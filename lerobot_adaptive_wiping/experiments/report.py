@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from .. import paper_numbers as paper
+from ..data.plot import pyplot, save_figure
 from .metrics import BAND, summarise
 from .runner import load_records, load_traces
 
@@ -181,17 +182,8 @@ def fault_matrix_markdown(records: pd.DataFrame) -> str:
 
 
 # ---- figures -------------------------------------------------------------------------------------------------
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def figure_box(records: pd.DataFrame, path: Path) -> None:
-    plt = _plt()
+    plt = pyplot()
     methods = list(dict.fromkeys(records["method"]))
     data = [records[records["method"] == m].groupby(["seed", "scenario"])["ratio"].mean().values for m in methods]
     fig, ax = plt.subplots(figsize=(1.6 * len(methods) + 2, 4))
@@ -201,13 +193,11 @@ def figure_box(records: pd.DataFrame, path: Path) -> None:
     ax.axhspan(1 - BAND, 1 + BAND, color="g", alpha=0.08)
     ax.set_ylabel("applied / reference force")
     ax.set_title("Force ratio per (seed, scenario)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def figure_lines(records: pd.DataFrame, key: str, order: list, path: Path, title: str) -> None:
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(max(5, 0.7 * len(order) + 3), 4))
     for m in dict.fromkeys(records["method"]):
         d = records[records["method"] == m]
@@ -222,13 +212,11 @@ def figure_lines(records: pd.DataFrame, key: str, order: list, path: Path, title
     ax.set_ylabel("applied / reference force (band: seed range)")
     ax.set_title(title)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def figure_profiles(traces: list[dict], sponge: str, surfaces: list, methods: list, path: Path, title: str) -> bool:
-    plt = _plt()
+    plt = pyplot()
     chosen = [t for t in traces if t["sponge"] == sponge and t["surface"] in surfaces and t["method"] in methods]
     if not chosen:
         return False
@@ -243,9 +231,7 @@ def figure_profiles(traces: list[dict], sponge: str, surfaces: list, methods: li
     axes[0][0].set_ylabel("contact normal force [N] (dotted: reference)")
     axes[0][-1].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
     return True
 
 
@@ -261,7 +247,7 @@ def figure_episode(traces: list[dict], scenario: str, path: Path, methods: list 
             + (f" for methods {methods}" if methods else "")
             + f"; traced scenarios: {have[:12]}{' ...' if len(have) > 12 else ''}; methods: {labels}"
         )
-    plt = _plt()
+    plt = pyplot()
     fig, (ax_f, ax_z) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     for t in chosen:
         tr = t["trace"]
@@ -274,16 +260,11 @@ def figure_episode(traces: list[dict], scenario: str, path: Path, methods: list 
     ax_z.set_ylabel("TCP height [mm] (task frame)")
     ax_z.set_xlabel("time [s]")
     fig.suptitle(f"{scenario}", fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def figure_wall(traces: list[dict], method: str, path: Path) -> bool:
-    plt = _plt()
+    plt = pyplot()
     chosen = [t for t in traces if t["surface"] == "wall" and t["method"] == method]
     if not chosen:
         return False
@@ -295,14 +276,12 @@ def figure_wall(traces: list[dict], method: str, path: Path) -> bool:
     ax.set_ylabel("FT normal reading [N] (dotted: reference)")
     ax.set_title(f"Wall wiping, {method}: FT profiles", fontsize=10)
     ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
     return True
 
 
 def figure_ablation(records: pd.DataFrame, path: Path) -> None:
-    plt = _plt()
+    plt = pyplot()
     methods = list(dict.fromkeys(records["method"]))
     ours = [records[records["method"] == m].groupby("scenario")["ratio"].mean().mean() for m in methods]
     theirs = [paper.TABLE4.get(m, np.nan) for m in methods]
@@ -314,9 +293,7 @@ def figure_ablation(records: pd.DataFrame, path: Path) -> None:
     ax.set_xticks(x, methods, rotation=20, ha="right", fontsize=8)
     ax.set_ylabel("average applied / reference force")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 # ---- the report ------------------------------------------------------------------------------------------------
@@ -487,8 +464,9 @@ def build_report(
         md += ["## Time of each stage (this machine)", "", "```", Path(timings).read_text().strip(), "```", ""]
     if notes and Path(notes).is_file():
         md += [Path(notes).read_text().strip(), ""]
-    (output / "summary.json").write_text(json.dumps(out_json, indent=2, default=_json_default) + "\n")
-    summary_main = json.loads((output / "summary.json").read_text())["main"]  # as a reader sees it
+    summary_text = json.dumps(out_json, indent=2, default=_json_default)
+    (output / "summary.json").write_text(summary_text + "\n")
+    summary_main = json.loads(summary_text)["main"]  # plain JSON values, as a reader of summary.json sees them
     (output / "headline.json").write_text(json.dumps(headline(summary_main), indent=2) + "\n")
     report = output / "REPORT.md"
     report.write_text("\n".join(md) + "\n")
